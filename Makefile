@@ -1,0 +1,52 @@
+# The project's commands. `make demo` and `make test` do all the set-up on a
+# fresh Debian 12: they first install the Debian packages that are missing.
+
+# Debian packages the build and the tests need (the -sys crates bind the
+# system Ipopt and NLopt with bindgen, which needs libclang).
+DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc make
+
+CARGO ?= cargo
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: deps demo test bench lint fmt doc clean
+
+## Install the Debian packages that are missing (apt-get, only if needed).
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	else echo "make deps: Debian packages present"; fi
+	@command -v $(CARGO) >/dev/null || { echo "make deps: cargo not found; install Rust from https://rustup.rs"; exit 1; }
+
+## Build in release mode and run the main job.
+demo: deps
+	$(CARGO) build --release --examples --bins
+	$(CARGO) run --release --example hs071
+
+## The whole test suite: formatting, lints, unit, integration and doc tests.
+test: deps
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) test --workspace --all-targets
+	$(CARGO) test --workspace --doc
+
+## Benchmarks (release build); figures go to docs/benchmarks.md by hand.
+bench: deps
+	$(CARGO) bench -p mott-program --bench chain
+
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+fmt:
+	$(CARGO) fmt --all
+
+doc:
+	$(CARGO) doc --workspace --no-deps
+
+clean:
+	$(CARGO) clean

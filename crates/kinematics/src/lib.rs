@@ -1,0 +1,1 @@
+//! URDF kinematic trees and forward kinematics. (Being written: see issue 4.)

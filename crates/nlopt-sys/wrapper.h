@@ -1,0 +1,2 @@
+/* NLopt's C interface, as installed by Debian's libnlopt-dev. */
+#include <nlopt.h>

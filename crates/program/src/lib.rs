@@ -1,0 +1,1 @@
+//! The mathematical program (being written).

@@ -1,0 +1,1 @@
+//! Collision-aware trajectory optimization. (Being written: see issue 5.)
