@@ -1,6 +1,41 @@
 //! The `mott` command-line tool.
+//!
+//! Each subcommand lives in its own module under `src/commands/`; this file
+//! only parses the command line and reports errors.
 
-fn main() {
-    eprintln!("mott: the command line is being written (issues 3-5)");
-    std::process::exit(2);
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod commands;
+
+/// Collision-aware trajectory optimization with Minimum-Offset-To-Touch
+/// conditions.
+#[derive(Parser)]
+#[command(name = "mott", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The static scene: MOTT queries on fixed pairs, for rho 1..9.
+    Static(commands::static_scene::Args),
+    /// Forward kinematics of a URDF: the world pose of every link.
+    Fk(commands::fk::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Static(args) => commands::static_scene::run(args),
+        Command::Fk(args) => commands::fk::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("mott: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

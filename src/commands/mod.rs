@@ -1,0 +1,7 @@
+//! The subcommands of `mott`, one module each.
+
+pub mod fk;
+pub mod static_scene;
+
+/// The error every subcommand returns: a message for the user.
+pub type CmdResult = Result<(), Box<dyn std::error::Error>>;
