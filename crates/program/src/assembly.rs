@@ -1,0 +1,581 @@
+//! Assembly of the global sparse derivatives from the per-binding ones.
+//!
+//! Solvers see one problem `min f(x)  s.t.  g_L <= g(x) <= g_U,
+//! x_L <= x <= x_U` with `f` the sum of the costs and `g` the stacked rows
+//! of every non-box constraint. [`Assembly::new`] builds, once per solve:
+//!
+//! - the global Jacobian pattern of `g`: the union of every binding's local
+//!   pattern mapped to global `(row, variable)`, sorted and with duplicates
+//!   merged (a binding that lists a variable twice contributes one entry);
+//! - the lower triangle of the Hessian of the Lagrangian
+//!   `sigma * f + sum_k lambda_k g_k`, likewise;
+//! - per binding, the map from each local entry to its global slot, and the
+//!   scratch buffers the evaluations write into.
+//!
+//! The evaluations ([`Assembly::objective`], [`Assembly::constraints`],
+//! [`Assembly::jacobian_values`], [`Assembly::hessian_values`], ...) then
+//! gather each binding's variables, call its evaluator, check the output is
+//! finite and scatter-add into the global arrays, without allocating. A
+//! panic in an evaluator is caught here and reported with the binding's
+//! name, so it never reaches a solver's C code.
+
+use crate::evaluator::EvalError;
+use crate::program::{ConstraintTerm, CostTerm, MathematicalProgram};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::{Duration, Instant};
+
+/// Which evaluation failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EvalStage {
+    /// The value of a cost.
+    CostValue,
+    /// The gradient of a cost.
+    CostGradient,
+    /// The Hessian of a cost.
+    CostHessian,
+    /// The rows of a constraint.
+    ConstraintValue,
+    /// The Jacobian of a constraint.
+    ConstraintJacobian,
+    /// The Hessian of `lambda^T g` of a constraint.
+    ConstraintHessian,
+}
+
+impl std::fmt::Display for EvalStage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EvalStage::CostValue => "cost value",
+            EvalStage::CostGradient => "cost gradient",
+            EvalStage::CostHessian => "cost Hessian",
+            EvalStage::ConstraintValue => "constraint value",
+            EvalStage::ConstraintJacobian => "constraint Jacobian",
+            EvalStage::ConstraintHessian => "constraint Hessian",
+        })
+    }
+}
+
+/// What went wrong in an evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvalFailureKind {
+    /// The evaluator returned a NaN or an infinity at this output position.
+    NonFinite {
+        /// Position in the evaluator's output (row, or pattern entry).
+        position: usize,
+    },
+    /// The evaluator returned an [`EvalError`].
+    Error(String),
+    /// The evaluator panicked.
+    Panic(String),
+}
+
+/// A failed evaluation of one binding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalFailure {
+    /// The binding's name.
+    pub binding: String,
+    /// Which evaluation.
+    pub stage: EvalStage,
+    /// What happened.
+    pub kind: EvalFailureKind,
+}
+
+impl std::fmt::Display for EvalFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.kind {
+            EvalFailureKind::NonFinite { position } => {
+                write!(f, "{}: {} is not finite at position {position}", self.binding, self.stage)
+            }
+            EvalFailureKind::Error(m) => write!(f, "{}: {} failed: {m}", self.binding, self.stage),
+            EvalFailureKind::Panic(m) => write!(f, "{}: {} panicked: {m}", self.binding, self.stage),
+        }
+    }
+}
+
+/// The message of a caught panic.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic with a non-string payload".to_owned()
+    }
+}
+
+/// Calls user code, turning a panic, an error or a non-finite output into an
+/// [`EvalFailure`].
+fn guarded(
+    name: &str,
+    stage: EvalStage,
+    out: &mut [f64],
+    call: impl FnOnce(&mut [f64]) -> Result<(), EvalError>,
+) -> Result<(), EvalFailure> {
+    let fail = |kind| EvalFailure { binding: name.to_owned(), stage, kind };
+    match catch_unwind(AssertUnwindSafe(|| call(&mut *out))) {
+        Err(payload) => Err(fail(EvalFailureKind::Panic(panic_message(payload.as_ref())))),
+        Ok(Err(e)) => Err(fail(EvalFailureKind::Error(e.message().to_owned()))),
+        Ok(Ok(())) => match out.iter().position(|v| !v.is_finite()) {
+            Some(position) => Err(fail(EvalFailureKind::NonFinite { position })),
+            None => Ok(()),
+        },
+    }
+}
+
+struct CostSlot {
+    binding: usize,
+    /// Global slot of each local Hessian entry, with its multiplicity.
+    hess_map: Vec<(usize, f64)>,
+    /// For generic costs: local gradient pattern columns.
+    grad_cols: Vec<usize>,
+}
+
+struct ConstraintSlot {
+    binding: usize,
+    row_offset: usize,
+    rows: usize,
+    jac_map: Vec<usize>,
+    hess_map: Vec<(usize, f64)>,
+}
+
+/// Time and number of calls spent in evaluations.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EvalStats {
+    /// Calls of each kind: objective, gradient, constraints, Jacobian,
+    /// Hessian.
+    pub calls: [u64; 5],
+    /// Total time spent in evaluations (user code and assembly).
+    pub time: Duration,
+}
+
+/// The global view of a program that solvers use. See the module docs.
+pub struct Assembly<'p> {
+    prog: &'p MathematicalProgram,
+    /// Number of variables.
+    pub n: usize,
+    /// Number of constraint rows (bounding boxes excluded).
+    pub m: usize,
+    /// Variable lower bounds (intersection of every bounding box).
+    pub x_lower: Vec<f64>,
+    /// Variable upper bounds.
+    pub x_upper: Vec<f64>,
+    /// Row lower bounds.
+    pub g_lower: Vec<f64>,
+    /// Row upper bounds.
+    pub g_upper: Vec<f64>,
+    /// Global Jacobian pattern: row of each entry.
+    pub jac_rows: Vec<usize>,
+    /// Global Jacobian pattern: column of each entry.
+    pub jac_cols: Vec<usize>,
+    /// Global Hessian pattern (lower triangle): row of each entry.
+    pub hess_rows: Vec<usize>,
+    /// Global Hessian pattern: column of each entry.
+    pub hess_cols: Vec<usize>,
+    /// False when some generic binding has no second derivatives.
+    pub hessian_available: bool,
+    /// Name of the first binding without second derivatives, if any.
+    pub missing_hessian: Option<String>,
+    costs: Vec<CostSlot>,
+    constraints: Vec<ConstraintSlot>,
+    x_local: Vec<f64>,
+    y_local: Vec<f64>,
+    lambda_local: Vec<f64>,
+    /// Statistics of the evaluations done so far.
+    pub stats: EvalStats,
+}
+
+/// Sorted, deduplicated pattern and the slot of each requested entry.
+fn merge_pattern(entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let mut unique = entries.to_vec();
+    unique.sort_unstable();
+    unique.dedup();
+    let slots = entries.iter().map(|e| unique.binary_search(e).expect("entry is in the pattern")).collect();
+    (unique, slots)
+}
+
+/// The global lower-triangle entry of a local Hessian entry, and how often
+/// the local entry counts in it: an off-diagonal local entry whose two
+/// variables are the same global variable stands for both `(r, c)` and
+/// `(c, r)`, so it counts twice.
+fn global_lower(vars: &[usize], r: usize, c: usize) -> ((usize, usize), f64) {
+    let (gi, gj) = (vars[r], vars[c]);
+    let mult = if r != c && gi == gj { 2.0 } else { 1.0 };
+    (if gi >= gj { (gi, gj) } else { (gj, gi) }, mult)
+}
+
+impl<'p> Assembly<'p> {
+    /// Builds the global patterns of `prog`.
+    pub fn new(prog: &'p MathematicalProgram) -> Self {
+        let n = prog.num_vars();
+        let mut x_lower = vec![f64::NEG_INFINITY; n];
+        let mut x_upper = vec![f64::INFINITY; n];
+        let (mut g_lower, mut g_upper) = (Vec::new(), Vec::new());
+        let mut jac_entries: Vec<(usize, usize)> = Vec::new();
+        let mut hess_entries: Vec<(usize, usize)> = Vec::new();
+        let mut hess_mults: Vec<f64> = Vec::new();
+        let mut missing_hessian = None;
+        let mut max_in = 0;
+        let mut max_out = 1;
+        // Largest local buffer any single binding needs.
+        let mut max_local = 1;
+
+        // Costs: Hessian entries (gradient goes straight to variables).
+        struct PendingCost {
+            binding: usize,
+            hess: std::ops::Range<usize>,
+            grad_cols: Vec<usize>,
+        }
+        let mut pending_costs = Vec::new();
+        for (bi, cost) in prog.costs.iter().enumerate() {
+            max_in = max_in.max(cost.vars.len());
+            let start = hess_entries.len();
+            let mut grad_cols = Vec::new();
+            match &cost.term {
+                CostTerm::Linear { .. } => {}
+                CostTerm::Quadratic { q_lower, .. } => {
+                    for &(r, c, _) in q_lower {
+                        let (e, mult) = global_lower(&cost.vars, r, c);
+                        hess_entries.push(e);
+                        hess_mults.push(mult);
+                    }
+                }
+                CostTerm::Generic(f) => {
+                    grad_cols = f.jacobian_sparsity().iter().map(|&(_, c)| c).collect();
+                    match f.hessian_sparsity() {
+                        Some(p) => {
+                            for (r, c) in p {
+                                let (e, mult) = global_lower(&cost.vars, r, c);
+                                hess_entries.push(e);
+                                hess_mults.push(mult);
+                            }
+                        }
+                        None => {
+                            missing_hessian.get_or_insert_with(|| cost.name.clone());
+                        }
+                    }
+                }
+            }
+            max_local = max_local.max(grad_cols.len()).max(hess_entries.len() - start);
+            pending_costs.push(PendingCost { binding: bi, hess: start..hess_entries.len(), grad_cols });
+        }
+
+        // Constraints: bounds, Jacobian and Hessian entries.
+        struct PendingConstraint {
+            binding: usize,
+            row_offset: usize,
+            rows: usize,
+            jac: std::ops::Range<usize>,
+            hess: std::ops::Range<usize>,
+        }
+        let mut pending = Vec::new();
+        let mut row = 0;
+        for (bi, con) in prog.constraints.iter().enumerate() {
+            max_in = max_in.max(con.vars.len());
+            match &con.term {
+                ConstraintTerm::BoundingBox => {
+                    for (k, &v) in con.vars.iter().enumerate() {
+                        x_lower[v] = x_lower[v].max(con.lower[k]);
+                        x_upper[v] = x_upper[v].min(con.upper[k]);
+                    }
+                    continue;
+                }
+                ConstraintTerm::Linear { a } => {
+                    let jstart = jac_entries.len();
+                    jac_entries.extend(a.entries().iter().map(|&(r, c, _)| (row + r, con.vars[c])));
+                    let hs = hess_entries.len();
+                    pending.push(PendingConstraint {
+                        binding: bi,
+                        row_offset: row,
+                        rows: con.rows(),
+                        jac: jstart..jac_entries.len(),
+                        hess: hs..hs,
+                    });
+                }
+                ConstraintTerm::Generic(f) => {
+                    max_out = max_out.max(con.rows());
+                    let jstart = jac_entries.len();
+                    jac_entries.extend(f.jacobian_sparsity().iter().map(|&(r, c)| (row + r, con.vars[c])));
+                    let hs = hess_entries.len();
+                    match f.hessian_sparsity() {
+                        Some(p) => {
+                            for (r, c) in p {
+                                let (e, mult) = global_lower(&con.vars, r, c);
+                                hess_entries.push(e);
+                                hess_mults.push(mult);
+                            }
+                        }
+                        None => {
+                            missing_hessian.get_or_insert_with(|| con.name.clone());
+                        }
+                    }
+                    max_local = max_local.max(jac_entries.len() - jstart).max(hess_entries.len() - hs);
+                    pending.push(PendingConstraint {
+                        binding: bi,
+                        row_offset: row,
+                        rows: con.rows(),
+                        jac: jstart..jac_entries.len(),
+                        hess: hs..hess_entries.len(),
+                    });
+                }
+            }
+            g_lower.extend_from_slice(&con.lower);
+            g_upper.extend_from_slice(&con.upper);
+            row += con.rows();
+        }
+
+        let (jac_pattern, jac_slots) = merge_pattern(&jac_entries);
+        let (hess_pattern, hess_slots) = merge_pattern(&hess_entries);
+        let hess_map =
+            |r: &std::ops::Range<usize>| r.clone().map(|k| (hess_slots[k], hess_mults[k])).collect::<Vec<_>>();
+        let costs = pending_costs
+            .into_iter()
+            .map(|p| CostSlot { binding: p.binding, hess_map: hess_map(&p.hess), grad_cols: p.grad_cols })
+            .collect();
+        let constraints = pending
+            .into_iter()
+            .map(|p| ConstraintSlot {
+                binding: p.binding,
+                row_offset: p.row_offset,
+                rows: p.rows,
+                jac_map: jac_slots[p.jac.clone()].to_vec(),
+                hess_map: hess_map(&p.hess),
+            })
+            .collect::<Vec<_>>();
+        let max_local = max_local.max(max_in).max(max_out);
+        Self {
+            prog,
+            n,
+            m: row,
+            x_lower,
+            x_upper,
+            g_lower,
+            g_upper,
+            jac_rows: jac_pattern.iter().map(|e| e.0).collect(),
+            jac_cols: jac_pattern.iter().map(|e| e.1).collect(),
+            hess_rows: hess_pattern.iter().map(|e| e.0).collect(),
+            hess_cols: hess_pattern.iter().map(|e| e.1).collect(),
+            hessian_available: missing_hessian.is_none(),
+            missing_hessian,
+            costs,
+            constraints,
+            x_local: vec![0.0; max_in],
+            y_local: vec![0.0; max_local],
+            lambda_local: vec![0.0; max_out],
+            stats: EvalStats::default(),
+        }
+    }
+
+    /// The program assembled.
+    pub fn program(&self) -> &'p MathematicalProgram {
+        self.prog
+    }
+
+    /// Number of Jacobian nonzeros.
+    pub fn jac_nnz(&self) -> usize {
+        self.jac_rows.len()
+    }
+
+    /// Number of Hessian (lower triangle) nonzeros.
+    pub fn hess_nnz(&self) -> usize {
+        self.hess_rows.len()
+    }
+
+    /// The starting point: the program's initial guess, with unset entries
+    /// at zero, moved into the variable bounds.
+    pub fn initial_point(&self) -> Vec<f64> {
+        self.prog
+            .initial_guess()
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let v = if v.is_nan() { 0.0 } else { v };
+                v.max(self.x_lower[i]).min(self.x_upper[i])
+            })
+            .collect()
+    }
+
+    fn gather(x_local: &mut [f64], vars: &[usize], x: &[f64]) {
+        for (xl, &v) in x_local.iter_mut().zip(vars) {
+            *xl = x[v];
+        }
+    }
+
+    fn timed<R>(&mut self, kind: usize, body: impl FnOnce(&mut Self) -> R) -> R {
+        let t = Instant::now();
+        let r = body(self);
+        self.stats.calls[kind] += 1;
+        self.stats.time += t.elapsed();
+        r
+    }
+
+    /// `f(x)`, the sum of all costs.
+    pub fn objective(&mut self, x: &[f64]) -> Result<f64, EvalFailure> {
+        self.timed(0, |s| {
+            let mut total = 0.0;
+            for cost in &s.prog.costs {
+                let nv = cost.vars.len();
+                Self::gather(&mut s.x_local[..nv], &cost.vars, x);
+                let xl = &s.x_local[..nv];
+                let mut out = [0.0];
+                guarded(&cost.name, EvalStage::CostValue, &mut out, |o| {
+                    o[0] = crate::program::eval_cost_term(&cost.term, xl)?;
+                    Ok(())
+                })?;
+                total += out[0];
+            }
+            Ok(total)
+        })
+    }
+
+    /// The gradient of `f` at `x`, written into `grad` (length `n`).
+    pub fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalFailure> {
+        self.timed(1, |s| {
+            grad.iter_mut().for_each(|g| *g = 0.0);
+            for slot in &s.costs {
+                let cost = &s.prog.costs[slot.binding];
+                let nv = cost.vars.len();
+                Self::gather(&mut s.x_local[..nv], &cost.vars, x);
+                let xl = &s.x_local[..nv];
+                match &cost.term {
+                    CostTerm::Linear { a, .. } => {
+                        for (&v, &ai) in cost.vars.iter().zip(a) {
+                            grad[v] += ai;
+                        }
+                    }
+                    CostTerm::Quadratic { q_lower, b, .. } => {
+                        for (&v, &bi) in cost.vars.iter().zip(b) {
+                            grad[v] += bi;
+                        }
+                        for &(i, j, q) in q_lower {
+                            grad[cost.vars[i]] += q * xl[j];
+                            if i != j {
+                                grad[cost.vars[j]] += q * xl[i];
+                            }
+                        }
+                    }
+                    CostTerm::Generic(f) => {
+                        let nnz = slot.grad_cols.len();
+                        let out = &mut s.y_local[..nnz];
+                        guarded(&cost.name, EvalStage::CostGradient, out, |o| f.jacobian(xl, o))?;
+                        for (&c, &g) in slot.grad_cols.iter().zip(out.iter()) {
+                            grad[cost.vars[c]] += g;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// `g(x)`, every constraint row, written into `g` (length `m`).
+    pub fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalFailure> {
+        self.timed(2, |s| {
+            for slot in &s.constraints {
+                let con = &s.prog.constraints[slot.binding];
+                let nv = con.vars.len();
+                Self::gather(&mut s.x_local[..nv], &con.vars, x);
+                let xl = &s.x_local[..nv];
+                let out = &mut g[slot.row_offset..slot.row_offset + slot.rows];
+                guarded(&con.name, EvalStage::ConstraintValue, out, |o| {
+                    crate::program::eval_constraint_term(&con.term, xl, o)
+                })?;
+            }
+            Ok(())
+        })
+    }
+
+    /// The values of the global Jacobian (in the order of `jac_rows`,
+    /// `jac_cols`).
+    pub fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalFailure> {
+        self.timed(3, |s| {
+            values.iter_mut().for_each(|v| *v = 0.0);
+            for slot in &s.constraints {
+                let con = &s.prog.constraints[slot.binding];
+                match &con.term {
+                    ConstraintTerm::BoundingBox => {}
+                    ConstraintTerm::Linear { a } => {
+                        for (&k, &(_, _, v)) in slot.jac_map.iter().zip(a.entries()) {
+                            values[k] += v;
+                        }
+                    }
+                    ConstraintTerm::Generic(f) => {
+                        let nv = con.vars.len();
+                        Self::gather(&mut s.x_local[..nv], &con.vars, x);
+                        let xl = &s.x_local[..nv];
+                        let out = &mut s.y_local[..slot.jac_map.len()];
+                        guarded(&con.name, EvalStage::ConstraintJacobian, out, |o| f.jacobian(xl, o))?;
+                        for (&k, &v) in slot.jac_map.iter().zip(out.iter()) {
+                            values[k] += v;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// The values of the lower triangle of the Hessian of the Lagrangian
+    /// `sigma * f + lambda^T g` (in the order of `hess_rows`, `hess_cols`).
+    pub fn hessian_values(
+        &mut self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalFailure> {
+        self.timed(4, |s| {
+            values.iter_mut().for_each(|v| *v = 0.0);
+            for slot in &s.costs {
+                let cost = &s.prog.costs[slot.binding];
+                match &cost.term {
+                    CostTerm::Linear { .. } => {}
+                    CostTerm::Quadratic { q_lower, .. } => {
+                        for (&(k, mult), &(_, _, q)) in slot.hess_map.iter().zip(q_lower) {
+                            values[k] += sigma * mult * q;
+                        }
+                    }
+                    CostTerm::Generic(f) => {
+                        if sigma == 0.0 {
+                            continue;
+                        }
+                        let nv = cost.vars.len();
+                        Self::gather(&mut s.x_local[..nv], &cost.vars, x);
+                        let xl = &s.x_local[..nv];
+                        let out = &mut s.y_local[..slot.hess_map.len()];
+                        let one = [sigma];
+                        guarded(&cost.name, EvalStage::CostHessian, out, |o| f.hessian(xl, &one, o))?;
+                        for (&(k, mult), &v) in slot.hess_map.iter().zip(out.iter()) {
+                            values[k] += mult * v;
+                        }
+                    }
+                }
+            }
+            for slot in &s.constraints {
+                let con = &s.prog.constraints[slot.binding];
+                let ConstraintTerm::Generic(f) = &con.term else { continue };
+                let lam = &lambda[slot.row_offset..slot.row_offset + slot.rows];
+                if lam.iter().all(|&l| l == 0.0) {
+                    continue;
+                }
+                let nv = con.vars.len();
+                Self::gather(&mut s.x_local[..nv], &con.vars, x);
+                s.lambda_local[..slot.rows].copy_from_slice(lam);
+                let (xl, ll) = (&s.x_local[..nv], &s.lambda_local[..slot.rows]);
+                let out = &mut s.y_local[..slot.hess_map.len()];
+                guarded(&con.name, EvalStage::ConstraintHessian, out, |o| f.hessian(xl, ll, o))?;
+                for (&(k, mult), &v) in slot.hess_map.iter().zip(out.iter()) {
+                    values[k] += mult * v;
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// The rows of constraint binding `index` within `g` (`None` for a
+    /// bounding box, which has no rows in `g`).
+    pub fn constraint_rows(&self, index: usize) -> Option<std::ops::Range<usize>> {
+        self.constraints
+            .iter()
+            .find(|s| s.binding == index)
+            .map(|s| s.row_offset..s.row_offset + s.rows)
+    }
+}

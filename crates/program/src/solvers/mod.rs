@@ -1,0 +1,132 @@
+//! Solver backends behind one [`Solver`] trait, one module each.
+//!
+//! - [`ipopt`]: the system Ipopt (interior point, exact or limited-memory
+//!   Hessian). The main backend.
+//! - [`nlopt`]: the system NLopt (SLSQP, MMA, CCSAQ, augmented Lagrangian).
+//!
+//! A backend reads the program through [`crate::assembly::Assembly`] (the
+//! sparse global Jacobian and Hessian built from the bindings) and knows
+//! nothing else of it; each backend's unsafe code lives in its `ffi`
+//! module.
+
+mod finish;
+pub mod ipopt;
+pub mod nlopt;
+
+use crate::error::SolveError;
+use crate::program::MathematicalProgram;
+use crate::result::MathematicalProgramResult;
+use std::fmt;
+
+/// Which solver a result or an option belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SolverId {
+    /// The system Ipopt.
+    Ipopt,
+    /// The system NLopt.
+    Nlopt,
+}
+
+impl fmt::Display for SolverId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            SolverId::Ipopt => "Ipopt",
+            SolverId::Nlopt => "NLopt",
+        })
+    }
+}
+
+/// The value of a solver option.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptionValue {
+    /// A floating-point option.
+    Num(f64),
+    /// An integer option.
+    Int(i64),
+    /// A string option.
+    Str(String),
+}
+
+impl From<f64> for OptionValue {
+    fn from(v: f64) -> Self {
+        OptionValue::Num(v)
+    }
+}
+
+impl From<i32> for OptionValue {
+    fn from(v: i32) -> Self {
+        OptionValue::Int(v.into())
+    }
+}
+
+impl From<i64> for OptionValue {
+    fn from(v: i64) -> Self {
+        OptionValue::Int(v)
+    }
+}
+
+impl From<usize> for OptionValue {
+    fn from(v: usize) -> Self {
+        OptionValue::Int(i64::try_from(v).unwrap_or(i64::MAX))
+    }
+}
+
+impl From<&str> for OptionValue {
+    fn from(v: &str) -> Self {
+        OptionValue::Str(v.to_owned())
+    }
+}
+
+impl From<String> for OptionValue {
+    fn from(v: String) -> Self {
+        OptionValue::Str(v)
+    }
+}
+
+impl fmt::Display for OptionValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OptionValue::Num(v) => write!(f, "{v}"),
+            OptionValue::Int(v) => write!(f, "{v}"),
+            OptionValue::Str(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+/// Options per solver, in the order they were set (later ones win).
+#[derive(Debug, Clone, Default)]
+pub struct SolverOptions {
+    ipopt: Vec<(String, OptionValue)>,
+    nlopt: Vec<(String, OptionValue)>,
+}
+
+impl SolverOptions {
+    /// Sets an option.
+    pub fn set(&mut self, solver: SolverId, name: &str, value: OptionValue) {
+        let list = match solver {
+            SolverId::Ipopt => &mut self.ipopt,
+            SolverId::Nlopt => &mut self.nlopt,
+        };
+        list.retain(|(n, _)| n != name);
+        list.push((name.to_owned(), value));
+    }
+
+    /// The options of one solver.
+    pub fn get(&self, solver: SolverId) -> &[(String, OptionValue)] {
+        match solver {
+            SolverId::Ipopt => &self.ipopt,
+            SolverId::Nlopt => &self.nlopt,
+        }
+    }
+}
+
+/// A solver of [`MathematicalProgram`]s.
+pub trait Solver {
+    /// Which solver this is.
+    fn id(&self) -> SolverId;
+
+    /// Solves `prog`. A solve that runs returns `Ok` whatever its outcome
+    /// (see [`MathematicalProgramResult::solution_result`]); `Err` means it
+    /// could not start, or user code panicked.
+    fn solve(&self, prog: &MathematicalProgram) -> Result<MathematicalProgramResult, SolveError>;
+}

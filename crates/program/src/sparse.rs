@@ -1,0 +1,116 @@
+//! A small sparse matrix in triplet form, the input format of the linear and
+//! quadratic terms.
+//!
+//! Entries with the same `(row, col)` are summed; explicit zeros are kept out.
+
+use crate::error::ProgramError;
+use nalgebra::DMatrix;
+
+/// A sparse matrix given by `(row, col, value)` triplets.
+///
+/// ```
+/// use mott_program::SparseMatrix;
+/// let a = SparseMatrix::from_triplets(2, 3, &[(0, 0, 1.0), (1, 2, -2.0), (0, 0, 1.0)]).unwrap();
+/// assert_eq!(a.nnz(), 2); // duplicates are summed
+/// assert_eq!(a.to_dense()[(0, 0)], 2.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SparseMatrix {
+    rows: usize,
+    cols: usize,
+    /// Sorted by (row, col), no duplicates, no zeros.
+    entries: Vec<(usize, usize, f64)>,
+}
+
+impl SparseMatrix {
+    /// Builds a matrix from triplets; duplicates are summed, zeros dropped.
+    ///
+    /// Fails when an entry is out of range or not finite.
+    pub fn from_triplets(
+        rows: usize,
+        cols: usize,
+        triplets: &[(usize, usize, f64)],
+    ) -> Result<Self, ProgramError> {
+        let mut entries = Vec::with_capacity(triplets.len());
+        for (k, &(r, c, v)) in triplets.iter().enumerate() {
+            if r >= rows || c >= cols {
+                return Err(ProgramError::InvalidData {
+                    binding: "sparse matrix".into(),
+                    reason: format!("entry {k} at ({r}, {c}) is outside the {rows}x{cols} matrix"),
+                });
+            }
+            if !v.is_finite() {
+                return Err(ProgramError::NonFinite {
+                    binding: "sparse matrix".into(),
+                    what: "matrix entry",
+                    index: k,
+                });
+            }
+            entries.push((r, c, v));
+        }
+        entries.sort_by_key(|&(r, c, _)| (r, c));
+        let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(entries.len());
+        for (r, c, v) in entries {
+            match merged.last_mut() {
+                Some(last) if last.0 == r && last.1 == c => last.2 += v,
+                _ => merged.push((r, c, v)),
+            }
+        }
+        merged.retain(|e| e.2 != 0.0);
+        Ok(Self { rows, cols, entries: merged })
+    }
+
+    /// The nonzeros of a dense matrix.
+    pub fn from_dense(m: &DMatrix<f64>) -> Result<Self, ProgramError> {
+        let mut t = Vec::new();
+        for r in 0..m.nrows() {
+            for c in 0..m.ncols() {
+                if m[(r, c)] != 0.0 {
+                    t.push((r, c, m[(r, c)]));
+                }
+            }
+        }
+        Self::from_triplets(m.nrows(), m.ncols(), &t)
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Number of columns.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Number of stored nonzeros.
+    pub fn nnz(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// The nonzeros, sorted by `(row, col)`.
+    pub fn entries(&self) -> &[(usize, usize, f64)] {
+        &self.entries
+    }
+
+    /// A dense copy.
+    pub fn to_dense(&self) -> DMatrix<f64> {
+        let mut m = DMatrix::zeros(self.rows, self.cols);
+        for &(r, c, v) in &self.entries {
+            m[(r, c)] = v;
+        }
+        m
+    }
+
+    /// The lower triangle of `(A + A^T) / 2` (A square), sorted.
+    pub(crate) fn symmetric_lower(&self) -> Vec<(usize, usize, f64)> {
+        let mut t: Vec<(usize, usize, f64)> = Vec::with_capacity(self.entries.len());
+        for &(r, c, v) in &self.entries {
+            let (i, j) = if r >= c { (r, c) } else { (c, r) };
+            let w = if r == c { v } else { 0.5 * v };
+            t.push((i, j, w));
+        }
+        let m = SparseMatrix::from_triplets(self.rows, self.cols, &t).expect("entries already validated");
+        m.entries
+    }
+}
