@@ -1,2 +1,28 @@
 //! Smooth convex bodies, superquadric smoothing of polytopes, exact
-//! distances and the MOTT pair query. (Being written: see issue 3.)
+//! distances and the Minimum-Offset-To-Touch (MOTT) pair query.
+//!
+//! The crate follows the paper "Analytic Conditions for Differentiable
+//! Collision Detection in Trajectory Optimization" (Jaitly et al., IROS
+//! 2025). One module per object or query:
+//!
+//! - [`pose`]: rigid poses, roll-pitch-yaw.
+//! - [`polytope`]: validated H-representations with vertices.
+//! - [`convex`]: the smooth convex body interface `g(x) <= 0`.
+//! - [`ellipsoid`]: spheres and ellipsoids.
+//! - [`distance`]: exact signed distance of two polytopes (ground truth).
+
+#![forbid(unsafe_code)]
+
+pub mod convex;
+pub mod distance;
+pub mod ellipsoid;
+pub mod error;
+pub mod polytope;
+pub mod pose;
+
+pub use convex::SmoothConvex;
+pub use distance::{SignedDistance, polytope_distance};
+pub use ellipsoid::{Ellipsoid, Sphere};
+pub use error::{GeometryError, Result};
+pub use polytope::Polytope;
+pub use pose::{Pose, rpy_rotation};
