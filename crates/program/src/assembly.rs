@@ -83,10 +83,16 @@ impl std::fmt::Display for EvalFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match &self.kind {
             EvalFailureKind::NonFinite { position } => {
-                write!(f, "{}: {} is not finite at position {position}", self.binding, self.stage)
+                write!(
+                    f,
+                    "{}: {} is not finite at position {position}",
+                    self.binding, self.stage
+                )
             }
             EvalFailureKind::Error(m) => write!(f, "{}: {} failed: {m}", self.binding, self.stage),
-            EvalFailureKind::Panic(m) => write!(f, "{}: {} panicked: {m}", self.binding, self.stage),
+            EvalFailureKind::Panic(m) => {
+                write!(f, "{}: {} panicked: {m}", self.binding, self.stage)
+            }
         }
     }
 }
@@ -104,15 +110,21 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Calls user code, turning a panic, an error or a non-finite output into an
 /// [`EvalFailure`].
-fn guarded(
+pub(crate) fn guarded(
     name: &str,
     stage: EvalStage,
     out: &mut [f64],
     call: impl FnOnce(&mut [f64]) -> Result<(), EvalError>,
 ) -> Result<(), EvalFailure> {
-    let fail = |kind| EvalFailure { binding: name.to_owned(), stage, kind };
+    let fail = |kind| EvalFailure {
+        binding: name.to_owned(),
+        stage,
+        kind,
+    };
     match catch_unwind(AssertUnwindSafe(|| call(&mut *out))) {
-        Err(payload) => Err(fail(EvalFailureKind::Panic(panic_message(payload.as_ref())))),
+        Err(payload) => Err(fail(EvalFailureKind::Panic(panic_message(
+            payload.as_ref(),
+        )))),
         Ok(Err(e)) => Err(fail(EvalFailureKind::Error(e.message().to_owned()))),
         Ok(Ok(())) => match out.iter().position(|v| !v.is_finite()) {
             Some(position) => Err(fail(EvalFailureKind::NonFinite { position })),
@@ -188,7 +200,10 @@ fn merge_pattern(entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>
     let mut unique = entries.to_vec();
     unique.sort_unstable();
     unique.dedup();
-    let slots = entries.iter().map(|e| unique.binary_search(e).expect("entry is in the pattern")).collect();
+    let slots = entries
+        .iter()
+        .map(|e| unique.binary_search(e).expect("entry is in the pattern"))
+        .collect();
     (unique, slots)
 }
 
@@ -254,8 +269,14 @@ impl<'p> Assembly<'p> {
                     }
                 }
             }
-            max_local = max_local.max(grad_cols.len()).max(hess_entries.len() - start);
-            pending_costs.push(PendingCost { binding: bi, hess: start..hess_entries.len(), grad_cols });
+            max_local = max_local
+                .max(grad_cols.len())
+                .max(hess_entries.len() - start);
+            pending_costs.push(PendingCost {
+                binding: bi,
+                hess: start..hess_entries.len(),
+                grad_cols,
+            });
         }
 
         // Constraints: bounds, Jacobian and Hessian entries.
@@ -293,7 +314,11 @@ impl<'p> Assembly<'p> {
                 ConstraintTerm::Generic(f) => {
                     max_out = max_out.max(con.rows());
                     let jstart = jac_entries.len();
-                    jac_entries.extend(f.jacobian_sparsity().iter().map(|&(r, c)| (row + r, con.vars[c])));
+                    jac_entries.extend(
+                        f.jacobian_sparsity()
+                            .iter()
+                            .map(|&(r, c)| (row + r, con.vars[c])),
+                    );
                     let hs = hess_entries.len();
                     match f.hessian_sparsity() {
                         Some(p) => {
@@ -307,7 +332,9 @@ impl<'p> Assembly<'p> {
                             missing_hessian.get_or_insert_with(|| con.name.clone());
                         }
                     }
-                    max_local = max_local.max(jac_entries.len() - jstart).max(hess_entries.len() - hs);
+                    max_local = max_local
+                        .max(jac_entries.len() - jstart)
+                        .max(hess_entries.len() - hs);
                     pending.push(PendingConstraint {
                         binding: bi,
                         row_offset: row,
@@ -324,11 +351,18 @@ impl<'p> Assembly<'p> {
 
         let (jac_pattern, jac_slots) = merge_pattern(&jac_entries);
         let (hess_pattern, hess_slots) = merge_pattern(&hess_entries);
-        let hess_map =
-            |r: &std::ops::Range<usize>| r.clone().map(|k| (hess_slots[k], hess_mults[k])).collect::<Vec<_>>();
+        let hess_map = |r: &std::ops::Range<usize>| {
+            r.clone()
+                .map(|k| (hess_slots[k], hess_mults[k]))
+                .collect::<Vec<_>>()
+        };
         let costs = pending_costs
             .into_iter()
-            .map(|p| CostSlot { binding: p.binding, hess_map: hess_map(&p.hess), grad_cols: p.grad_cols })
+            .map(|p| CostSlot {
+                binding: p.binding,
+                hess_map: hess_map(&p.hess),
+                grad_cols: p.grad_cols,
+            })
             .collect();
         let constraints = pending
             .into_iter()
@@ -455,7 +489,9 @@ impl<'p> Assembly<'p> {
                     CostTerm::Generic(f) => {
                         let nnz = slot.grad_cols.len();
                         let out = &mut s.y_local[..nnz];
-                        guarded(&cost.name, EvalStage::CostGradient, out, |o| f.jacobian(xl, o))?;
+                        guarded(&cost.name, EvalStage::CostGradient, out, |o| {
+                            f.jacobian(xl, o)
+                        })?;
                         for (&c, &g) in slot.grad_cols.iter().zip(out.iter()) {
                             grad[cost.vars[c]] += g;
                         }
@@ -502,7 +538,9 @@ impl<'p> Assembly<'p> {
                         Self::gather(&mut s.x_local[..nv], &con.vars, x);
                         let xl = &s.x_local[..nv];
                         let out = &mut s.y_local[..slot.jac_map.len()];
-                        guarded(&con.name, EvalStage::ConstraintJacobian, out, |o| f.jacobian(xl, o))?;
+                        guarded(&con.name, EvalStage::ConstraintJacobian, out, |o| {
+                            f.jacobian(xl, o)
+                        })?;
                         for (&k, &v) in slot.jac_map.iter().zip(out.iter()) {
                             values[k] += v;
                         }
@@ -542,7 +580,9 @@ impl<'p> Assembly<'p> {
                         let xl = &s.x_local[..nv];
                         let out = &mut s.y_local[..slot.hess_map.len()];
                         let one = [sigma];
-                        guarded(&cost.name, EvalStage::CostHessian, out, |o| f.hessian(xl, &one, o))?;
+                        guarded(&cost.name, EvalStage::CostHessian, out, |o| {
+                            f.hessian(xl, &one, o)
+                        })?;
                         for (&(k, mult), &v) in slot.hess_map.iter().zip(out.iter()) {
                             values[k] += mult * v;
                         }
@@ -551,7 +591,9 @@ impl<'p> Assembly<'p> {
             }
             for slot in &s.constraints {
                 let con = &s.prog.constraints[slot.binding];
-                let ConstraintTerm::Generic(f) = &con.term else { continue };
+                let ConstraintTerm::Generic(f) = &con.term else {
+                    continue;
+                };
                 let lam = &lambda[slot.row_offset..slot.row_offset + slot.rows];
                 if lam.iter().all(|&l| l == 0.0) {
                     continue;
@@ -561,7 +603,9 @@ impl<'p> Assembly<'p> {
                 s.lambda_local[..slot.rows].copy_from_slice(lam);
                 let (xl, ll) = (&s.x_local[..nv], &s.lambda_local[..slot.rows]);
                 let out = &mut s.y_local[..slot.hess_map.len()];
-                guarded(&con.name, EvalStage::ConstraintHessian, out, |o| f.hessian(xl, ll, o))?;
+                guarded(&con.name, EvalStage::ConstraintHessian, out, |o| {
+                    f.hessian(xl, ll, o)
+                })?;
                 for (&(k, mult), &v) in slot.hess_map.iter().zip(out.iter()) {
                     values[k] += mult * v;
                 }

@@ -65,8 +65,14 @@ pub fn dense_jacobian(f: &dyn Evaluator, x: &[f64]) -> Result<DMatrix<f64>, Eval
 
 /// The evaluator's Hessian of `lambda^T f` at `x` as a dense symmetric
 /// matrix (`None` without a Hessian).
-pub fn dense_hessian(f: &dyn Evaluator, x: &[f64], lambda: &[f64]) -> Result<Option<DMatrix<f64>>, EvalError> {
-    let Some(pattern) = f.hessian_sparsity() else { return Ok(None) };
+pub fn dense_hessian(
+    f: &dyn Evaluator,
+    x: &[f64],
+    lambda: &[f64],
+) -> Result<Option<DMatrix<f64>>, EvalError> {
+    let Some(pattern) = f.hessian_sparsity() else {
+        return Ok(None);
+    };
     let mut values = vec![0.0; pattern.len()];
     f.hessian(x, lambda, &mut values)?;
     let n = f.num_inputs();
@@ -86,7 +92,11 @@ fn relative(a: f64, b: f64) -> f64 {
 
 /// Compares the derivatives of `f` at `x` with central differences (see
 /// the module docs); `lambda` weighs the outputs for the Hessian check.
-pub fn check_derivatives(f: &dyn Evaluator, x: &[f64], lambda: &[f64]) -> Result<DerivativeReport, EvalError> {
+pub fn check_derivatives(
+    f: &dyn Evaluator,
+    x: &[f64],
+    lambda: &[f64],
+) -> Result<DerivativeReport, EvalError> {
     let (m, n) = (f.num_outputs(), f.num_inputs());
     if x.len() != n || lambda.len() != m {
         return Err(EvalError::new(format!(
@@ -126,7 +136,9 @@ pub fn check_derivatives(f: &dyn Evaluator, x: &[f64], lambda: &[f64]) -> Result
         // Central differences of the gradient of lambda^T f.
         let grad = |xx: &[f64]| -> Result<Vec<f64>, EvalError> {
             let j = dense_jacobian(f, xx)?;
-            Ok((0..n).map(|c| (0..m).map(|r| lambda[r] * j[(r, c)]).sum()).collect())
+            Ok((0..n)
+                .map(|c| (0..m).map(|r| lambda[r] * j[(r, c)]).sum())
+                .collect())
         };
         let mut worst = 0.0;
         for c in 0..n {

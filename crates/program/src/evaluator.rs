@@ -78,7 +78,9 @@ pub struct EvalError {
 impl EvalError {
     /// An error with a message for the user.
     pub fn new(message: impl Into<String>) -> Self {
-        Self { message: message.into() }
+        Self {
+            message: message.into(),
+        }
     }
 
     /// The message.
@@ -97,7 +99,9 @@ impl std::error::Error for EvalError {}
 
 /// A dense row-major pattern of `rows x cols`.
 pub fn dense_pattern(rows: usize, cols: usize) -> Vec<(usize, usize)> {
-    (0..rows).flat_map(|r| (0..cols).map(move |c| (r, c))).collect()
+    (0..rows)
+        .flat_map(|r| (0..cols).map(move |c| (r, c)))
+        .collect()
 }
 
 /// The dense lower triangle (row >= col) of an `n x n` matrix.
@@ -204,7 +208,12 @@ fn group_by_column(pattern: &[(usize, usize)]) -> Vec<(usize, Vec<(usize, usize)
     cols.dedup();
     cols.into_iter()
         .map(|c| {
-            let entries = pattern.iter().enumerate().filter(|(_, e)| e.1 == c).map(|(k, e)| (k, e.0)).collect();
+            let entries = pattern
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.1 == c)
+                .map(|(k, e)| (k, e.0))
+                .collect();
             (c, entries)
         })
         .collect()
@@ -215,7 +224,12 @@ impl<F: DifferentiableFunction> AutoDiff<F> {
     pub fn new(f: F) -> Self {
         let (m, n) = (f.num_outputs(), f.num_inputs());
         let jac_pattern = dense_pattern(m, n);
-        Self { columns: group_by_column(&jac_pattern), jac_pattern, hess_pattern: lower_triangle_pattern(n), f }
+        Self {
+            columns: group_by_column(&jac_pattern),
+            jac_pattern,
+            hess_pattern: lower_triangle_pattern(n),
+            f,
+        }
     }
 
     /// Wraps `f` with a declared Jacobian sparsity (local `(row, col)`
@@ -245,7 +259,12 @@ impl<F: DifferentiableFunction> AutoDiff<F> {
         }
         hess.sort_unstable();
         hess.dedup();
-        Self { columns: group_by_column(&pattern), jac_pattern: pattern, hess_pattern: hess, f }
+        Self {
+            columns: group_by_column(&pattern),
+            jac_pattern: pattern,
+            hess_pattern: hess,
+            f,
+        }
     }
 
     /// The wrapped function.

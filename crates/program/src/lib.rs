@@ -82,10 +82,13 @@ mod variables;
 pub use assembly::{EvalFailure, EvalFailureKind, EvalStage};
 pub use error::{ProgramError, SolveError};
 pub use evaluator::{
-    AutoDiff, DifferentiableFunction, EvalError, Evaluator, Scalar, dense_pattern, lower_triangle_pattern,
+    AutoDiff, DifferentiableFunction, EvalError, Evaluator, Scalar, dense_pattern,
+    lower_triangle_pattern,
 };
 pub use program::{Binding, BindingKind, BoundArg, MathematicalProgram};
-pub use result::{ConstraintReport, IterationInfo, MathematicalProgramResult, SolutionResult, SolverDetails};
+pub use result::{
+    ConstraintReport, IterationInfo, MathematicalProgramResult, SolutionResult, SolverDetails,
+};
 pub use solvers::ipopt::{HessianApproximation, IpoptSettings, IpoptSolver, MuStrategy};
 pub use solvers::nlopt::{LocalAlgorithm, NloptAlgorithm, NloptSettings, NloptSolver};
 pub use solvers::{OptionValue, Solver, SolverId, SolverOptions};

@@ -70,7 +70,11 @@ impl BoundArg for f64 {
 
 impl BoundArg for [f64] {
     fn to_bounds(&self, n: usize) -> Result<Vec<f64>, usize> {
-        if self.len() == n { Ok(self.to_vec()) } else { Err(self.len()) }
+        if self.len() == n {
+            Ok(self.to_vec())
+        } else {
+            Err(self.len())
+        }
     }
 }
 
@@ -104,7 +108,11 @@ pub(crate) enum CostTerm {
     /// `a^T x + b`.
     Linear { a: Vec<f64>, b: f64 },
     /// `0.5 x^T Q x + b^T x + c`, `Q` as its lower triangle.
-    Quadratic { q_lower: Vec<(usize, usize, f64)>, b: Vec<f64>, c: f64 },
+    Quadratic {
+        q_lower: Vec<(usize, usize, f64)>,
+        b: Vec<f64>,
+        c: f64,
+    },
     /// A scalar evaluator.
     Generic(Arc<dyn Evaluator>),
 }
@@ -181,8 +189,22 @@ impl std::fmt::Debug for MathematicalProgram {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("MathematicalProgram")
             .field("num_vars", &self.num_vars())
-            .field("costs", &self.costs.iter().map(|c| c.name.as_str()).collect::<Vec<_>>())
-            .field("constraints", &self.constraints.iter().map(|c| c.name.as_str()).collect::<Vec<_>>())
+            .field(
+                "costs",
+                &self
+                    .costs
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>(),
+            )
+            .field(
+                "constraints",
+                &self
+                    .constraints
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>(),
+            )
             .finish()
     }
 }
@@ -204,11 +226,18 @@ impl MathematicalProgram {
 
     /// Adds `n` continuous variables named `name(0)` .. `name(n-1)`.
     pub fn new_continuous_variables(&mut self, n: usize, name: &str) -> Variables {
-        (0..n).map(|i| self.push_variable(format!("{name}({i})"))).collect()
+        (0..n)
+            .map(|i| self.push_variable(format!("{name}({i})")))
+            .collect()
     }
 
     /// Adds a `rows x cols` matrix of variables named `name(r,c)`.
-    pub fn new_continuous_variables_matrix(&mut self, rows: usize, cols: usize, name: &str) -> MatrixVariables {
+    pub fn new_continuous_variables_matrix(
+        &mut self,
+        rows: usize,
+        cols: usize,
+        name: &str,
+    ) -> MatrixVariables {
         let vars = (0..rows * cols)
             .map(|k| self.push_variable(format!("{name}({},{})", k / cols, k % cols)))
             .collect();
@@ -216,7 +245,10 @@ impl MathematicalProgram {
     }
 
     fn push_variable(&mut self, name: String) -> Variable {
-        let v = Variable { index: self.var_names.len(), program: self.id };
+        let v = Variable {
+            index: self.var_names.len(),
+            program: self.id,
+        };
         self.var_names.push(name);
         self.initial_guess.push(f64::NAN);
         v
@@ -229,13 +261,22 @@ impl MathematicalProgram {
 
     /// All decision variables, in order.
     pub fn decision_variables(&self) -> Variables {
-        (0..self.num_vars()).map(|index| Variable { index, program: self.id }).collect()
+        (0..self.num_vars())
+            .map(|index| Variable {
+                index,
+                program: self.id,
+            })
+            .collect()
     }
 
     /// The name of a variable (`x(3)`, `q(1,2)`), or `"<foreign>"` for a
     /// variable of another program.
     pub fn variable_name(&self, v: Variable) -> &str {
-        if v.program == self.id { &self.var_names[v.index] } else { "<foreign>" }
+        if v.program == self.id {
+            &self.var_names[v.index]
+        } else {
+            "<foreign>"
+        }
     }
 
     /// Total number of constraint rows, bounding boxes excluded.
@@ -250,13 +291,22 @@ impl MathematicalProgram {
     // ----- costs -----------------------------------------------------------
 
     /// Adds the cost `a^T vars + b`.
-    pub fn add_linear_cost(&mut self, a: &[f64], b: f64, vars: &Variables) -> Result<Binding, ProgramError> {
+    pub fn add_linear_cost(
+        &mut self,
+        a: &[f64],
+        b: f64,
+        vars: &Variables,
+    ) -> Result<Binding, ProgramError> {
         let name = self.default_name(BindingKind::Cost, "linear cost");
         let vars = self.check_vars(&name, vars)?;
         check_len(&name, "linear coefficients", vars.len(), a.len())?;
         check_finite(&name, "linear coefficient", a)?;
         check_finite(&name, "constant term", &[b])?;
-        Ok(self.push_cost(Cost { vars, term: CostTerm::Linear { a: a.to_vec(), b }, name }))
+        Ok(self.push_cost(Cost {
+            vars,
+            term: CostTerm::Linear { a: a.to_vec(), b },
+            name,
+        }))
     }
 
     /// Adds the cost `0.5 x^T Q x + b^T x + c` over `vars`. `Q` is
@@ -280,24 +330,40 @@ impl MathematicalProgram {
         check_len(&name, "linear coefficients", n, b.len())?;
         check_finite(&name, "linear coefficient", b)?;
         check_finite(&name, "constant term", &[c])?;
-        let term = CostTerm::Quadratic { q_lower: q.symmetric_lower(), b: b.to_vec(), c };
+        let term = CostTerm::Quadratic {
+            q_lower: q.symmetric_lower(),
+            b: b.to_vec(),
+            c,
+        };
         Ok(self.push_cost(Cost { vars, term, name }))
     }
 
     /// Adds a generic scalar cost: an evaluator with one output, either
     /// hand-written or [`crate::AutoDiff`].
-    pub fn add_cost<E: Evaluator + 'static>(&mut self, f: E, vars: &Variables) -> Result<Binding, ProgramError> {
+    pub fn add_cost<E: Evaluator + 'static>(
+        &mut self,
+        f: E,
+        vars: &Variables,
+    ) -> Result<Binding, ProgramError> {
         self.add_cost_shared(Arc::new(f), vars)
     }
 
     /// Like [`MathematicalProgram::add_cost`], for an evaluator shared with
     /// other bindings.
-    pub fn add_cost_shared(&mut self, f: Arc<dyn Evaluator>, vars: &Variables) -> Result<Binding, ProgramError> {
+    pub fn add_cost_shared(
+        &mut self,
+        f: Arc<dyn Evaluator>,
+        vars: &Variables,
+    ) -> Result<Binding, ProgramError> {
         let name = self.default_name(BindingKind::Cost, "cost");
         let vars = self.check_vars(&name, vars)?;
         check_len(&name, "outputs of a cost", 1, f.num_outputs())?;
         check_evaluator(&name, f.as_ref(), vars.len())?;
-        Ok(self.push_cost(Cost { vars, term: CostTerm::Generic(f), name }))
+        Ok(self.push_cost(Cost {
+            vars,
+            term: CostTerm::Generic(f),
+            name,
+        }))
     }
 
     // ----- constraints -------------------------------------------------------
@@ -314,7 +380,13 @@ impl MathematicalProgram {
         let name = self.default_name(BindingKind::Constraint, "bounding box");
         let vars = self.check_vars(&name, vars)?;
         let (lower, upper) = bounds(&name, &lb, &ub, vars.len())?;
-        Ok(self.push_constraint(Constraint { vars, term: ConstraintTerm::BoundingBox, lower, upper, name }))
+        Ok(self.push_constraint(Constraint {
+            vars,
+            term: ConstraintTerm::BoundingBox,
+            lower,
+            upper,
+            name,
+        }))
     }
 
     /// Adds `lb <= A vars <= ub` with a sparse `A`.
@@ -330,7 +402,13 @@ impl MathematicalProgram {
         check_len(&name, "columns of A", vars.len(), a.cols())?;
         let (lower, upper) = bounds(&name, &lb, &ub, a.rows())?;
         let term = ConstraintTerm::Linear { a: a.clone() };
-        Ok(self.push_constraint(Constraint { vars, term, lower, upper, name }))
+        Ok(self.push_constraint(Constraint {
+            vars,
+            term,
+            lower,
+            upper,
+            name,
+        }))
     }
 
     /// Adds `A vars = b` with a sparse `A`.
@@ -372,13 +450,23 @@ impl MathematicalProgram {
         let vars = self.check_vars(&name, vars)?;
         check_evaluator(&name, f.as_ref(), vars.len())?;
         let (lower, upper) = bounds(&name, &lb, &ub, f.num_outputs())?;
-        Ok(self.push_constraint(Constraint { vars, term: ConstraintTerm::Generic(f), lower, upper, name }))
+        Ok(self.push_constraint(Constraint {
+            vars,
+            term: ConstraintTerm::Generic(f),
+            lower,
+            upper,
+            name,
+        }))
     }
 
     // ----- names -----------------------------------------------------------
 
     /// Names a binding; the name appears in reports and errors.
-    pub fn set_description(&mut self, binding: &Binding, name: impl Into<String>) -> Result<(), ProgramError> {
+    pub fn set_description(
+        &mut self,
+        binding: &Binding,
+        name: impl Into<String>,
+    ) -> Result<(), ProgramError> {
         self.check_binding(binding)?;
         let name = name.into();
         match binding.kind {
@@ -399,13 +487,23 @@ impl MathematicalProgram {
 
     /// Handles to every cost, in the order they were added.
     pub fn costs(&self) -> Vec<Binding> {
-        (0..self.costs.len()).map(|index| Binding { kind: BindingKind::Cost, index, program: self.id }).collect()
+        (0..self.costs.len())
+            .map(|index| Binding {
+                kind: BindingKind::Cost,
+                index,
+                program: self.id,
+            })
+            .collect()
     }
 
     /// Handles to every constraint, in the order they were added.
     pub fn constraints(&self) -> Vec<Binding> {
         (0..self.constraints.len())
-            .map(|index| Binding { kind: BindingKind::Constraint, index, program: self.id })
+            .map(|index| Binding {
+                kind: BindingKind::Constraint,
+                index,
+                program: self.id,
+            })
             .collect()
     }
 
@@ -416,14 +514,22 @@ impl MathematicalProgram {
             BindingKind::Cost => &self.costs[binding.index].vars,
             BindingKind::Constraint => &self.constraints[binding.index].vars,
         };
-        Ok(vars.iter().map(|&index| Variable { index, program: self.id }).collect())
+        Ok(vars
+            .iter()
+            .map(|&index| Variable {
+                index,
+                program: self.id,
+            })
+            .collect())
     }
 
     /// The lower and upper bounds of a constraint binding's rows.
     pub fn constraint_bounds(&self, binding: &Binding) -> Result<(&[f64], &[f64]), ProgramError> {
         self.check_binding(binding)?;
         if binding.kind != BindingKind::Constraint {
-            return Err(ProgramError::UnknownBinding { index: binding.index });
+            return Err(ProgramError::UnknownBinding {
+                index: binding.index,
+            });
         }
         let c = &self.constraints[binding.index];
         Ok((&c.lower, &c.upper))
@@ -433,13 +539,21 @@ impl MathematicalProgram {
 
     /// Sets the initial guess of `vars`. Variables without a guess start at
     /// zero, moved into their bounds.
-    pub fn set_initial_guess(&mut self, vars: &Variables, values: &[f64]) -> Result<(), ProgramError> {
+    pub fn set_initial_guess(
+        &mut self,
+        vars: &Variables,
+        values: &[f64],
+    ) -> Result<(), ProgramError> {
         let name = "initial guess".to_owned();
         let idx = self.check_vars(&name, vars)?;
         check_len(&name, "values", idx.len(), values.len())?;
         for (k, (&i, &v)) in idx.iter().zip(values).enumerate() {
             if !v.is_finite() {
-                return Err(ProgramError::NonFinite { binding: name, what: "initial guess", index: k });
+                return Err(ProgramError::NonFinite {
+                    binding: name,
+                    what: "initial guess",
+                    index: k,
+                });
             }
             self.initial_guess[i] = v;
         }
@@ -454,7 +568,12 @@ impl MathematicalProgram {
     /// Sets an option of one solver, by the solver's own name for it
     /// (Ipopt: `"tol"`, `"max_iter"`, `"mu_strategy"`, ...; NLopt:
     /// `"xtol_rel"`, `"maxeval"`, ...). Applied over the solver's settings.
-    pub fn set_solver_option(&mut self, solver: SolverId, name: &str, value: impl Into<OptionValue>) {
+    pub fn set_solver_option(
+        &mut self,
+        solver: SolverId,
+        name: &str,
+        value: impl Into<OptionValue>,
+    ) {
         self.options.set(solver, name, value.into());
     }
 
@@ -468,9 +587,14 @@ impl MathematicalProgram {
     /// Evaluates a binding at a full decision vector `x` (for a cost: its
     /// value; for a constraint: its rows).
     pub fn evaluate_binding(&self, binding: &Binding, x: &[f64]) -> Result<Vec<f64>, EvalError> {
-        self.check_binding(binding).map_err(|e| EvalError::new(e.to_string()))?;
+        self.check_binding(binding)
+            .map_err(|e| EvalError::new(e.to_string()))?;
         if x.len() != self.num_vars() {
-            return Err(EvalError::new(format!("x has {} entries, the program {}", x.len(), self.num_vars())));
+            return Err(EvalError::new(format!(
+                "x has {} entries, the program {}",
+                x.len(),
+                self.num_vars()
+            )));
         }
         match binding.kind {
             BindingKind::Cost => {
@@ -512,7 +636,10 @@ impl MathematicalProgram {
                 if v.program == self.id && v.index < self.num_vars() {
                     Ok(v.index)
                 } else {
-                    Err(ProgramError::ForeignVariable { binding: binding.to_owned(), index: v.index })
+                    Err(ProgramError::ForeignVariable {
+                        binding: binding.to_owned(),
+                        index: v.index,
+                    })
                 }
             })
             .collect()
@@ -531,12 +658,20 @@ impl MathematicalProgram {
 
     fn push_cost(&mut self, c: Cost) -> Binding {
         self.costs.push(c);
-        Binding { kind: BindingKind::Cost, index: self.costs.len() - 1, program: self.id }
+        Binding {
+            kind: BindingKind::Cost,
+            index: self.costs.len() - 1,
+            program: self.id,
+        }
     }
 
     fn push_constraint(&mut self, c: Constraint) -> Binding {
         self.constraints.push(c);
-        Binding { kind: BindingKind::Constraint, index: self.constraints.len() - 1, program: self.id }
+        Binding {
+            kind: BindingKind::Constraint,
+            index: self.constraints.len() - 1,
+            program: self.id,
+        }
     }
 }
 
@@ -547,7 +682,11 @@ pub(crate) fn eval_cost_term(term: &CostTerm, x: &[f64]) -> Result<f64, EvalErro
         CostTerm::Quadratic { q_lower, b, c } => {
             let mut v = *c + b.iter().zip(x).map(|(b, x)| b * x).sum::<f64>();
             for &(i, j, q) in q_lower {
-                v += if i == j { 0.5 * q * x[i] * x[i] } else { q * x[i] * x[j] };
+                v += if i == j {
+                    0.5 * q * x[i] * x[i]
+                } else {
+                    q * x[i] * x[j]
+                };
             }
             v
         }
@@ -560,7 +699,11 @@ pub(crate) fn eval_cost_term(term: &CostTerm, x: &[f64]) -> Result<f64, EvalErro
 }
 
 /// Rows of a constraint term at its local variables.
-pub(crate) fn eval_constraint_term(term: &ConstraintTerm, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+pub(crate) fn eval_constraint_term(
+    term: &ConstraintTerm,
+    x: &[f64],
+    y: &mut [f64],
+) -> Result<(), EvalError> {
     match term {
         ConstraintTerm::BoundingBox => y.copy_from_slice(x),
         ConstraintTerm::Linear { a } => {
@@ -574,18 +717,32 @@ pub(crate) fn eval_constraint_term(term: &ConstraintTerm, x: &[f64], y: &mut [f6
     Ok(())
 }
 
-fn check_len(binding: &str, what: &'static str, expected: usize, found: usize) -> Result<(), ProgramError> {
+fn check_len(
+    binding: &str,
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), ProgramError> {
     if expected == found {
         Ok(())
     } else {
-        Err(ProgramError::DimensionMismatch { binding: binding.to_owned(), what, expected, found })
+        Err(ProgramError::DimensionMismatch {
+            binding: binding.to_owned(),
+            what,
+            expected,
+            found,
+        })
     }
 }
 
 fn check_finite(binding: &str, what: &'static str, v: &[f64]) -> Result<(), ProgramError> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
-        Some(index) => Err(ProgramError::NonFinite { binding: binding.to_owned(), what, index }),
+        Some(index) => Err(ProgramError::NonFinite {
+            binding: binding.to_owned(),
+            what,
+            index,
+        }),
     }
 }
 
@@ -595,27 +752,44 @@ fn bounds(
     ub: &impl BoundArg,
     n: usize,
 ) -> Result<(Vec<f64>, Vec<f64>), ProgramError> {
-    let lower = lb.to_bounds(n).map_err(|found| ProgramError::DimensionMismatch {
-        binding: binding.to_owned(),
-        what: "lower bound",
-        expected: n,
-        found,
-    })?;
-    let upper = ub.to_bounds(n).map_err(|found| ProgramError::DimensionMismatch {
-        binding: binding.to_owned(),
-        what: "upper bound",
-        expected: n,
-        found,
-    })?;
+    let lower = lb
+        .to_bounds(n)
+        .map_err(|found| ProgramError::DimensionMismatch {
+            binding: binding.to_owned(),
+            what: "lower bound",
+            expected: n,
+            found,
+        })?;
+    let upper = ub
+        .to_bounds(n)
+        .map_err(|found| ProgramError::DimensionMismatch {
+            binding: binding.to_owned(),
+            what: "upper bound",
+            expected: n,
+            found,
+        })?;
     for (row, (&l, &u)) in lower.iter().zip(&upper).enumerate() {
         if l.is_nan() {
-            return Err(ProgramError::NonFinite { binding: binding.to_owned(), what: "lower bound", index: row });
+            return Err(ProgramError::NonFinite {
+                binding: binding.to_owned(),
+                what: "lower bound",
+                index: row,
+            });
         }
         if u.is_nan() {
-            return Err(ProgramError::NonFinite { binding: binding.to_owned(), what: "upper bound", index: row });
+            return Err(ProgramError::NonFinite {
+                binding: binding.to_owned(),
+                what: "upper bound",
+                index: row,
+            });
         }
         if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
-            return Err(ProgramError::InvertedBounds { binding: binding.to_owned(), row, lower: l, upper: u });
+            return Err(ProgramError::InvertedBounds {
+                binding: binding.to_owned(),
+                row,
+                lower: l,
+                upper: u,
+            });
         }
     }
     Ok((lower, upper))
@@ -632,22 +806,37 @@ fn check_evaluator(binding: &str, f: &dyn Evaluator, nvars: usize) -> Result<(),
     };
     let mut jac = f.jacobian_sparsity();
     if let Some(&(r, c)) = jac.iter().find(|&&(r, c)| r >= m || c >= n) {
-        return Err(invalid("Jacobian", format!("entry ({r}, {c}) is outside {m}x{n}")));
+        return Err(invalid(
+            "Jacobian",
+            format!("entry ({r}, {c}) is outside {m}x{n}"),
+        ));
     }
     jac.sort_unstable();
     if let Some(w) = jac.windows(2).find(|w| w[0] == w[1]) {
-        return Err(invalid("Jacobian", format!("entry {:?} appears twice", w[0])));
+        return Err(invalid(
+            "Jacobian",
+            format!("entry {:?} appears twice", w[0]),
+        ));
     }
     if let Some(mut hess) = f.hessian_sparsity() {
         if let Some(&(r, c)) = hess.iter().find(|&&(r, c)| r >= n || c >= n) {
-            return Err(invalid("Hessian", format!("entry ({r}, {c}) is outside {n}x{n}")));
+            return Err(invalid(
+                "Hessian",
+                format!("entry ({r}, {c}) is outside {n}x{n}"),
+            ));
         }
         if let Some(&(r, c)) = hess.iter().find(|&&(r, c)| r < c) {
-            return Err(invalid("Hessian", format!("entry ({r}, {c}) is above the diagonal (give the lower triangle)")));
+            return Err(invalid(
+                "Hessian",
+                format!("entry ({r}, {c}) is above the diagonal (give the lower triangle)"),
+            ));
         }
         hess.sort_unstable();
         if let Some(w) = hess.windows(2).find(|w| w[0] == w[1]) {
-            return Err(invalid("Hessian", format!("entry {:?} appears twice", w[0])));
+            return Err(invalid(
+                "Hessian",
+                format!("entry {:?} appears twice", w[0]),
+            ));
         }
     }
     Ok(())

@@ -166,7 +166,13 @@ impl ConstraintReport {
         self.values
             .iter()
             .zip(self.lower.iter().zip(&self.upper))
-            .map(|(&v, (&l, &u))| if v.is_nan() { f64::INFINITY } else { (l - v).max(v - u).max(0.0) })
+            .map(|(&v, (&l, &u))| {
+                if v.is_nan() {
+                    f64::INFINITY
+                } else {
+                    (l - v).max(v - u).max(0.0)
+                }
+            })
             .fold(0.0, f64::max)
     }
 }
@@ -217,12 +223,16 @@ impl MathematicalProgramResult {
     /// When a variable is not of the solved program (see
     /// [`MathematicalProgramResult::try_get_solution`]).
     pub fn get_solution(&self, vars: &Variables) -> DVector<f64> {
-        self.try_get_solution(vars).unwrap_or_else(|e| panic!("get_solution: {e}"))
+        self.try_get_solution(vars)
+            .unwrap_or_else(|e| panic!("get_solution: {e}"))
     }
 
     /// The values of `vars`, or an error for a variable of another program.
     pub fn try_get_solution(&self, vars: &Variables) -> Result<DVector<f64>, ProgramError> {
-        let values = vars.iter().map(|v| self.try_value(v)).collect::<Result<Vec<_>, _>>()?;
+        let values = vars
+            .iter()
+            .map(|v| self.try_value(v))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(DVector::from_vec(values))
     }
 
@@ -231,7 +241,8 @@ impl MathematicalProgramResult {
     /// # Panics
     /// When the variable is not of the solved program.
     pub fn get_solution_var(&self, v: Variable) -> f64 {
-        self.try_value(v).unwrap_or_else(|e| panic!("get_solution_var: {e}"))
+        self.try_value(v)
+            .unwrap_or_else(|e| panic!("get_solution_var: {e}"))
     }
 
     /// The values of a matrix of variables.
@@ -239,12 +250,17 @@ impl MathematicalProgramResult {
     /// # Panics
     /// When a variable is not of the solved program.
     pub fn get_solution_matrix(&self, vars: &MatrixVariables) -> DMatrix<f64> {
-        DMatrix::from_fn(vars.rows(), vars.cols(), |r, c| self.get_solution_var(vars.get(r, c)))
+        DMatrix::from_fn(vars.rows(), vars.cols(), |r, c| {
+            self.get_solution_var(vars.get(r, c))
+        })
     }
 
     fn try_value(&self, v: Variable) -> Result<f64, ProgramError> {
         if v.program != self.program || v.index >= self.x.len() {
-            return Err(ProgramError::ForeignVariable { binding: "result".into(), index: v.index });
+            return Err(ProgramError::ForeignVariable {
+                binding: "result".into(),
+                index: v.index,
+            });
         }
         Ok(self.x[v.index])
     }
@@ -269,9 +285,15 @@ impl MathematicalProgramResult {
     /// The report of one constraint binding.
     pub fn report(&self, binding: &Binding) -> Result<&ConstraintReport, ProgramError> {
         if binding.program != self.program || binding.kind != BindingKind::Constraint {
-            return Err(ProgramError::UnknownBinding { index: binding.index });
+            return Err(ProgramError::UnknownBinding {
+                index: binding.index,
+            });
         }
-        self.constraints.get(binding.index).ok_or(ProgramError::UnknownBinding { index: binding.index })
+        self.constraints
+            .get(binding.index)
+            .ok_or(ProgramError::UnknownBinding {
+                index: binding.index,
+            })
     }
 
     /// The reports of every constraint binding, in the program's order.
@@ -283,7 +305,11 @@ impl MathematicalProgramResult {
     /// by more than `tol` at the returned point (Drake's
     /// `GetInfeasibleConstraintNames`).
     pub fn infeasible_constraints(&self, tol: f64) -> Vec<String> {
-        self.constraints.iter().filter(|c| c.violation() > tol).map(|c| c.name.clone()).collect()
+        self.constraints
+            .iter()
+            .filter(|c| c.violation() > tol)
+            .map(|c| c.name.clone())
+            .collect()
     }
 
     /// Solver-specific details: iterations, timings, status code,
@@ -298,7 +324,10 @@ impl MathematicalProgramResult {
         if self.is_success() {
             return None;
         }
-        let mut s = format!("{} ended with {}", self.details.solver, self.details.status_name);
+        let mut s = format!(
+            "{} ended with {}",
+            self.details.solver, self.details.status_name
+        );
         if let Some(first) = self.details.evaluation_failures.first() {
             s.push_str(&format!(
                 "; {} failed evaluation(s), the first: {first}",

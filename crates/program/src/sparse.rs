@@ -57,7 +57,11 @@ impl SparseMatrix {
             }
         }
         merged.retain(|e| e.2 != 0.0);
-        Ok(Self { rows, cols, entries: merged })
+        Ok(Self {
+            rows,
+            cols,
+            entries: merged,
+        })
     }
 
     /// The nonzeros of a dense matrix.
@@ -110,7 +114,8 @@ impl SparseMatrix {
             let w = if r == c { v } else { 0.5 * v };
             t.push((i, j, w));
         }
-        let m = SparseMatrix::from_triplets(self.rows, self.cols, &t).expect("entries already validated");
+        let m = SparseMatrix::from_triplets(self.rows, self.cols, &t)
+            .expect("entries already validated");
         m.entries
     }
 }

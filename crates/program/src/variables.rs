@@ -179,7 +179,12 @@ impl MatrixVariables {
     /// # Panics
     /// When out of bounds.
     pub fn get(&self, row: usize, col: usize) -> Variable {
-        assert!(row < self.rows && col < self.cols, "({row}, {col}) outside {}x{}", self.rows, self.cols);
+        assert!(
+            row < self.rows && col < self.cols,
+            "({row}, {col}) outside {}x{}",
+            self.rows,
+            self.cols
+        );
         self.vars[row * self.cols + col]
     }
 

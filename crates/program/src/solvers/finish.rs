@@ -1,11 +1,12 @@
 //! What every backend does after its solver returns: evaluate the bindings
 //! at the returned point and build the [`MathematicalProgramResult`].
 
-use crate::assembly::{Assembly, EvalFailure};
+use crate::assembly::{Assembly, EvalFailure, EvalStage, guarded};
 use crate::program::{ConstraintTerm, eval_constraint_term};
-use crate::result::{ConstraintReport, IterationInfo, MathematicalProgramResult, SolutionResult, SolverDetails};
+use crate::result::{
+    ConstraintReport, IterationInfo, MathematicalProgramResult, SolutionResult, SolverDetails,
+};
 use crate::solvers::SolverId;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
 
 /// At most this many failed evaluations are kept in the details.
@@ -48,9 +49,9 @@ pub(crate) struct RawOutcome {
 }
 
 /// Evaluates every constraint at the returned point and assembles the
-/// result. Evaluations that fail here give NaN rows (reported as
-/// violated).
-pub(crate) fn finish(asm: &mut Assembly<'_>, raw: RawOutcome) -> MathematicalProgramResult {
+/// result. Evaluations that fail here give NaN rows (reported as violated)
+/// and are added to the failure log.
+pub(crate) fn finish(asm: &mut Assembly<'_>, mut raw: RawOutcome) -> MathematicalProgramResult {
     let prog = asm.program();
     let x = &raw.x;
     let mut worst: f64 = 0.0;
@@ -61,14 +62,19 @@ pub(crate) fn finish(asm: &mut Assembly<'_>, raw: RawOutcome) -> MathematicalPro
     for (index, con) in prog.constraints.iter().enumerate() {
         let xl: Vec<f64> = con.vars.iter().map(|&v| x[v]).collect();
         let mut values = vec![f64::NAN; con.rows()];
-        let ok = catch_unwind(AssertUnwindSafe(|| eval_constraint_term(&con.term, &xl, &mut values)));
-        if !matches!(ok, Ok(Ok(()))) {
+        let evaluated = guarded(&con.name, EvalStage::ConstraintValue, &mut values, |y| {
+            eval_constraint_term(&con.term, &xl, y)
+        });
+        if let Err(failure) = evaluated {
+            raw.failures.record(failure);
             values.iter_mut().for_each(|v| *v = f64::NAN);
         }
         let duals = match &con.term {
-            ConstraintTerm::BoundingBox => {
-                con.vars.iter().map(|&v| raw.mult_x_upper[v] - raw.mult_x_lower[v]).collect()
-            }
+            ConstraintTerm::BoundingBox => con
+                .vars
+                .iter()
+                .map(|&v| raw.mult_x_upper[v] - raw.mult_x_lower[v])
+                .collect(),
             _ => match (&raw.mult_g, asm.constraint_rows(index)) {
                 (Some(mult), Some(rows)) => mult[rows].to_vec(),
                 _ => vec![f64::NAN; con.rows()],

@@ -89,7 +89,10 @@ pub(super) struct RawSolve {
 /// # Safety
 /// `user_data` must be the `CallbackState` pointer given to `IpoptSolve`,
 /// which is alive and not otherwise borrowed during the solve.
-unsafe fn with_state(user_data: sys::UserDataPtr, body: impl FnOnce(&mut CallbackState<'_, '_>) -> sys::Bool) -> sys::Bool {
+unsafe fn with_state(
+    user_data: sys::UserDataPtr,
+    body: impl FnOnce(&mut CallbackState<'_, '_>) -> sys::Bool,
+) -> sys::Bool {
     // SAFETY: guaranteed by the caller (see above); Ipopt calls back on the
     // thread that called IpoptSolve, one callback at a time.
     let state = unsafe { &mut *(user_data as *mut CallbackState<'_, '_>) };
@@ -229,7 +232,11 @@ unsafe extern "C" fn eval_h(
                 return TRUE;
             }
             let x = std::slice::from_raw_parts(x, n as usize);
-            let lambda: &[f64] = if m == 0 { &[] } else { std::slice::from_raw_parts(lambda, m as usize) };
+            let lambda: &[f64] = if m == 0 {
+                &[]
+            } else {
+                std::slice::from_raw_parts(lambda, m as usize)
+            };
             let v = std::slice::from_raw_parts_mut(values, nnz);
             let r = s.asm.hessian_values(x, obj_factor, lambda, v);
             s.status(r)
@@ -295,30 +302,48 @@ impl Drop for Problem {
 }
 
 fn add_option(problem: &Problem, name: &str, value: &OptionValue) -> Result<(), SolveError> {
-    let bad = |reason: String| SolveError::InvalidOption { solver: "Ipopt", name: name.to_owned(), reason };
+    let bad = |reason: String| SolveError::InvalidOption {
+        solver: "Ipopt",
+        name: name.to_owned(),
+        reason,
+    };
     let cname = CString::new(name).map_err(|_| bad("the name contains a NUL byte".into()))?;
     // SAFETY: `problem.0` is a live problem; the strings are NUL-terminated
     // and outlive the calls (Ipopt copies them).
     let ok = unsafe {
         match value {
             OptionValue::Str(v) => {
-                let cv = CString::new(v.as_str()).map_err(|_| bad("the value contains a NUL byte".into()))?;
-                sys::AddIpoptStrOption(problem.0, cname.as_ptr() as *mut _, cv.as_ptr() as *mut _) != 0
+                let cv = CString::new(v.as_str())
+                    .map_err(|_| bad("the value contains a NUL byte".into()))?;
+                sys::AddIpoptStrOption(problem.0, cname.as_ptr() as *mut _, cv.as_ptr() as *mut _)
+                    != 0
             }
             OptionValue::Num(v) => {
                 sys::AddIpoptNumOption(problem.0, cname.as_ptr() as *mut _, *v) != 0
                     || (v.fract() == 0.0
                         && v.abs() < f64::from(i32::MAX)
-                        && sys::AddIpoptIntOption(problem.0, cname.as_ptr() as *mut _, *v as sys::Int) != 0)
+                        && sys::AddIpoptIntOption(
+                            problem.0,
+                            cname.as_ptr() as *mut _,
+                            *v as sys::Int,
+                        ) != 0)
             }
             OptionValue::Int(v) => {
                 let fits = i32::try_from(*v).is_ok();
-                (fits && sys::AddIpoptIntOption(problem.0, cname.as_ptr() as *mut _, *v as sys::Int) != 0)
+                (fits
+                    && sys::AddIpoptIntOption(problem.0, cname.as_ptr() as *mut _, *v as sys::Int)
+                        != 0)
                     || sys::AddIpoptNumOption(problem.0, cname.as_ptr() as *mut _, *v as f64) != 0
             }
         }
     };
-    if ok { Ok(()) } else { Err(bad(format!("Ipopt rejected the value {value} (unknown option, wrong type or out of range)"))) }
+    if ok {
+        Ok(())
+    } else {
+        Err(bad(format!(
+            "Ipopt rejected the value {value} (unknown option, wrong type or out of range)"
+        )))
+    }
 }
 
 fn to_index(v: usize, what: &str) -> Result<sys::Index, SolveError> {
@@ -365,7 +390,10 @@ pub(super) fn solve(
         )
     };
     if raw.is_null() {
-        return Err(SolveError::SetupFailed { solver: "Ipopt", reason: "CreateIpoptProblem returned null".into() });
+        return Err(SolveError::SetupFailed {
+            solver: "Ipopt",
+            reason: "CreateIpoptProblem returned null".into(),
+        });
     }
     let problem = Problem(raw);
     for (name, value) in options {
@@ -374,7 +402,10 @@ pub(super) fn solve(
     // SAFETY: the problem is live; `intermediate` matches Intermediate_CB.
     let set = unsafe { sys::SetIntermediateCallback(problem.0, Some(intermediate)) };
     if set == 0 {
-        return Err(SolveError::SetupFailed { solver: "Ipopt", reason: "SetIntermediateCallback failed".into() });
+        return Err(SolveError::SetupFailed {
+            solver: "Ipopt",
+            reason: "SetIntermediateCallback failed".into(),
+        });
     }
     let mut g = vec![0.0; asm.m];
     let mut obj = 0.0;
@@ -397,5 +428,10 @@ pub(super) fn solve(
             user_data,
         )
     };
-    Ok(RawSolve { status: status.0, mult_g, mult_x_lower, mult_x_upper })
+    Ok(RawSolve {
+        status: status.0,
+        mult_g,
+        mult_x_lower,
+        mult_x_upper,
+    })
 }

@@ -107,23 +107,42 @@ impl Default for IpoptSettings {
 impl IpoptSettings {
     /// Checks every field; the error names the bad one.
     pub fn validate(&self) -> Result<(), SolveError> {
-        let bad = |name: &str, reason: String| SolveError::InvalidOption { solver: "Ipopt", name: name.into(), reason };
+        let bad = |name: &str, reason: String| SolveError::InvalidOption {
+            solver: "Ipopt",
+            name: name.into(),
+            reason,
+        };
         if !(self.tol > 0.0 && self.tol.is_finite()) {
-            return Err(bad("tol", format!("must be positive and finite, got {}", self.tol)));
+            return Err(bad(
+                "tol",
+                format!("must be positive and finite, got {}", self.tol),
+            ));
         }
         if !(self.constr_viol_tol > 0.0 && self.constr_viol_tol.is_finite()) {
-            return Err(bad("constr_viol_tol", format!("must be positive and finite, got {}", self.constr_viol_tol)));
+            return Err(bad(
+                "constr_viol_tol",
+                format!("must be positive and finite, got {}", self.constr_viol_tol),
+            ));
         }
         if self.max_iter > i32::MAX as usize {
-            return Err(bad("max_iter", format!("{} does not fit Ipopt's int", self.max_iter)));
+            return Err(bad(
+                "max_iter",
+                format!("{} does not fit Ipopt's int", self.max_iter),
+            ));
         }
         if let Some(t) = self.max_cpu_time {
             if !(t > 0.0 && t.is_finite()) {
-                return Err(bad("max_cpu_time", format!("must be positive and finite, got {t}")));
+                return Err(bad(
+                    "max_cpu_time",
+                    format!("must be positive and finite, got {t}"),
+                ));
             }
         }
         if self.print_level > 12 {
-            return Err(bad("print_level", format!("must be 0..=12, got {}", self.print_level)));
+            return Err(bad(
+                "print_level",
+                format!("must be 0..=12, got {}", self.print_level),
+            ));
         }
         Ok(())
     }
@@ -196,14 +215,26 @@ impl IpoptSolver {
         let mut x = asm.initial_point();
         let mut state = ffi::CallbackState::new(&mut asm, callback, started);
         let raw = {
-            let _guard = IPOPT_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            let _guard = IPOPT_LOCK
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
             ffi::solve(&mut state, &options, &mut x)?
         };
-        let ffi::CallbackState { log, failures, fatal, last_dual_inf, .. } = state;
+        let ffi::CallbackState {
+            log,
+            failures,
+            fatal,
+            last_dual_inf,
+            ..
+        } = state;
         let (status, status_name) = map_status(raw.status);
         let outcome = RawOutcome {
             solver: SolverId::Ipopt,
-            status: if fatal.is_some() { SolutionResult::UserRequestedStop } else { status },
+            status: if fatal.is_some() {
+                SolutionResult::UserRequestedStop
+            } else {
+                status
+            },
             status_code: raw.status,
             status_name,
             x,
@@ -214,7 +245,11 @@ impl IpoptSolver {
             iteration_log: log,
             dual_infeasibility: last_dual_inf,
             exact_hessian: exact,
-            algorithm: if exact { "exact Hessian".into() } else { "limited-memory Hessian".into() },
+            algorithm: if exact {
+                "exact Hessian".into()
+            } else {
+                "limited-memory Hessian".into()
+            },
             failures,
             started,
         };
@@ -234,7 +269,11 @@ impl IpoptSolver {
 
     /// Every option passed to Ipopt, in order: fixed defaults, settings,
     /// the program's options, this solver's options.
-    fn option_list(&self, prog: &MathematicalProgram, exact: bool) -> Result<Vec<(String, OptionValue)>, SolveError> {
+    fn option_list(
+        &self,
+        prog: &MathematicalProgram,
+        exact: bool,
+    ) -> Result<Vec<(String, OptionValue)>, SolveError> {
         let s = &self.settings;
         let mut list: Vec<(String, OptionValue)> = vec![
             ("option_file_name".into(), "".into()),
@@ -243,13 +282,24 @@ impl IpoptSolver {
             ("tol".into(), s.tol.into()),
             ("constr_viol_tol".into(), s.constr_viol_tol.into()),
             ("max_iter".into(), s.max_iter.into()),
-            ("hessian_approximation".into(), if exact { "exact" } else { "limited-memory" }.into()),
+            (
+                "hessian_approximation".into(),
+                if exact { "exact" } else { "limited-memory" }.into(),
+            ),
         ];
         if let Some(t) = s.max_cpu_time {
             list.push(("max_cpu_time".into(), t.into()));
         }
         if let Some(mu) = s.mu_strategy {
-            list.push(("mu_strategy".into(), if mu == MuStrategy::Monotone { "monotone" } else { "adaptive" }.into()));
+            list.push((
+                "mu_strategy".into(),
+                if mu == MuStrategy::Monotone {
+                    "monotone"
+                } else {
+                    "adaptive"
+                }
+                .into(),
+            ));
         }
         list.extend(prog.solver_options(SolverId::Ipopt).iter().cloned());
         list.extend(self.options.iter().cloned());
@@ -263,13 +313,20 @@ impl IpoptSolver {
                     ),
                 });
             }
-            if name == "hessian_approximation" && exact && *value == OptionValue::Str("exact".into()) {
+            if name == "hessian_approximation"
+                && exact
+                && *value == OptionValue::Str("exact".into())
+            {
                 continue;
             }
-            if name == "hessian_approximation" && *value == OptionValue::Str("exact".into()) && !exact {
+            if name == "hessian_approximation"
+                && *value == OptionValue::Str("exact".into())
+                && !exact
+            {
                 return Err(SolveError::Unsupported {
                     solver: "Ipopt",
-                    reason: "hessian_approximation=exact, but a binding has no second derivatives".into(),
+                    reason: "hessian_approximation=exact, but a binding has no second derivatives"
+                        .into(),
                 });
             }
         }
@@ -294,7 +351,10 @@ fn map_status(code: i32) -> (SolutionResult, &'static str) {
         0 => (R::SolutionFound, "Solve_Succeeded"),
         1 => (R::SolvedToAcceptableLevel, "Solved_To_Acceptable_Level"),
         2 => (R::InfeasibleConstraints, "Infeasible_Problem_Detected"),
-        3 => (R::SearchDirectionTooSmall, "Search_Direction_Becomes_Too_Small"),
+        3 => (
+            R::SearchDirectionTooSmall,
+            "Search_Direction_Becomes_Too_Small",
+        ),
         4 => (R::DivergingIterates, "Diverging_Iterates"),
         5 => (R::UserRequestedStop, "User_Requested_Stop"),
         6 => (R::FeasiblePointFound, "Feasible_Point_Found"),
@@ -302,7 +362,10 @@ fn map_status(code: i32) -> (SolutionResult, &'static str) {
         -2 => (R::RestorationFailed, "Restoration_Failed"),
         -3 => (R::ErrorInStepComputation, "Error_In_Step_Computation"),
         -4 => (R::TimeLimit, "Maximum_CpuTime_Exceeded"),
-        -10 => (R::NotEnoughDegreesOfFreedom, "Not_Enough_Degrees_Of_Freedom"),
+        -10 => (
+            R::NotEnoughDegreesOfFreedom,
+            "Not_Enough_Degrees_Of_Freedom",
+        ),
         -11 => (R::InvalidProblemDefinition, "Invalid_Problem_Definition"),
         -12 => (R::InvalidOption, "Invalid_Option"),
         -13 => (R::InvalidNumberDetected, "Invalid_Number_Detected"),

@@ -41,7 +41,10 @@ impl RowSplit {
                 inequalities.push((r, -1.0, l));
             }
         }
-        Self { equalities, inequalities }
+        Self {
+            equalities,
+            inequalities,
+        }
     }
 }
 
@@ -117,7 +120,11 @@ impl State<'_, '_> {
 /// # Safety
 /// `data` must be the `State` pointer registered with the optimizer, alive
 /// for the whole `nlopt_optimize` call.
-unsafe fn with_state<R>(data: *mut c_void, fallback: R, body: impl FnOnce(&mut State<'_, '_>) -> R) -> R {
+unsafe fn with_state<R>(
+    data: *mut c_void,
+    fallback: R,
+    body: impl FnOnce(&mut State<'_, '_>) -> R,
+) -> R {
     // SAFETY: guaranteed by the caller; NLopt calls back on the calling
     // thread, one callback at a time.
     let state = unsafe { &mut *(data as *mut State<'_, '_>) };
@@ -185,7 +192,14 @@ unsafe extern "C" fn objective(n: u32, x: *const f64, grad: *mut f64, data: *mut
     }
 }
 
-unsafe extern "C" fn equalities(m: u32, result: *mut f64, n: u32, x: *const f64, grad: *mut f64, data: *mut c_void) {
+unsafe extern "C" fn equalities(
+    m: u32,
+    result: *mut f64,
+    n: u32,
+    x: *const f64,
+    grad: *mut f64,
+    data: *mut c_void,
+) {
     // SAFETY: `result` has m entries, `x` n, `grad` null or m*n.
     unsafe {
         with_state(data, (), |s| {
@@ -208,7 +222,14 @@ unsafe extern "C" fn equalities(m: u32, result: *mut f64, n: u32, x: *const f64,
     }
 }
 
-unsafe extern "C" fn inequalities(m: u32, result: *mut f64, n: u32, x: *const f64, grad: *mut f64, data: *mut c_void) {
+unsafe extern "C" fn inequalities(
+    m: u32,
+    result: *mut f64,
+    n: u32,
+    x: *const f64,
+    grad: *mut f64,
+    data: *mut c_void,
+) {
     // SAFETY: `result` has m entries, `x` n, `grad` null or m*n.
     unsafe {
         with_state(data, (), |s| {
@@ -245,7 +266,10 @@ fn create(alg: sys::nlopt_algorithm, n: u32) -> Result<Opt, SolveError> {
     // SAFETY: plain constructor; a null return is handled.
     let opt = unsafe { sys::nlopt_create(alg, n) };
     if opt.is_null() {
-        return Err(SolveError::SetupFailed { solver: "NLopt", reason: "nlopt_create returned null".into() });
+        return Err(SolveError::SetupFailed {
+            solver: "NLopt",
+            reason: "nlopt_create returned null".into(),
+        });
     }
     Ok(Opt(opt))
 }
@@ -254,7 +278,10 @@ fn check(code: sys::nlopt_result, what: &str) -> Result<(), SolveError> {
     if code.0 > 0 {
         Ok(())
     } else {
-        Err(SolveError::SetupFailed { solver: "NLopt", reason: format!("{what} failed (code {})", code.0) })
+        Err(SolveError::SetupFailed {
+            solver: "NLopt",
+            reason: format!("{what} failed (code {})", code.0),
+        })
     }
 }
 
@@ -279,11 +306,19 @@ fn local_id(alg: LocalAlgorithm) -> sys::nlopt_algorithm {
 
 /// Applies one named option.
 fn set_option(opt: &Opt, name: &str, value: &OptionValue) -> Result<(), SolveError> {
-    let bad = |reason: String| SolveError::InvalidOption { solver: "NLopt", name: name.to_owned(), reason };
+    let bad = |reason: String| SolveError::InvalidOption {
+        solver: "NLopt",
+        name: name.to_owned(),
+        reason,
+    };
     let num = match value {
         OptionValue::Num(v) => *v,
         OptionValue::Int(v) => *v as f64,
-        OptionValue::Str(s) => return Err(bad(format!("NLopt options are numbers, got the string {s:?}"))),
+        OptionValue::Str(s) => {
+            return Err(bad(format!(
+                "NLopt options are numbers, got the string {s:?}"
+            )));
+        }
     };
     if num.is_nan() {
         return Err(bad("NaN".into()));
@@ -304,12 +339,17 @@ fn set_option(opt: &Opt, name: &str, value: &OptionValue) -> Result<(), SolveErr
                 sys::nlopt_set_maxeval(opt.0, num as i32)
             }
             _ => {
-                let c = CString::new(name).map_err(|_| bad("the name contains a NUL byte".into()))?;
+                let c =
+                    CString::new(name).map_err(|_| bad("the name contains a NUL byte".into()))?;
                 sys::nlopt_set_param(opt.0, c.as_ptr(), num)
             }
         }
     };
-    if code.0 > 0 { Ok(()) } else { Err(bad(format!("NLopt rejected {value} (code {})", code.0))) }
+    if code.0 > 0 {
+        Ok(())
+    } else {
+        Err(bad(format!("NLopt rejected {value} (code {})", code.0)))
+    }
 }
 
 /// What `nlopt_optimize` left behind.
@@ -376,33 +416,72 @@ pub(super) fn solve(
     // have the sizes NLopt expects and are copied; `data` points to `state`,
     // which outlives nlopt_optimize and is only used by the callbacks.
     let code = unsafe {
-        check(sys::nlopt_set_lower_bounds(opt.0, x_lower.as_ptr()), "nlopt_set_lower_bounds")?;
-        check(sys::nlopt_set_upper_bounds(opt.0, x_upper.as_ptr()), "nlopt_set_upper_bounds")?;
-        check(sys::nlopt_set_min_objective(opt.0, Some(objective), data), "nlopt_set_min_objective")?;
+        check(
+            sys::nlopt_set_lower_bounds(opt.0, x_lower.as_ptr()),
+            "nlopt_set_lower_bounds",
+        )?;
+        check(
+            sys::nlopt_set_upper_bounds(opt.0, x_upper.as_ptr()),
+            "nlopt_set_upper_bounds",
+        )?;
+        check(
+            sys::nlopt_set_min_objective(opt.0, Some(objective), data),
+            "nlopt_set_min_objective",
+        )?;
         if !rows.equalities.is_empty() {
             let k = rows.equalities.len() as u32;
             check(
-                sys::nlopt_add_equality_mconstraint(opt.0, k, Some(equalities), data, eq_tol.as_ptr()),
+                sys::nlopt_add_equality_mconstraint(
+                    opt.0,
+                    k,
+                    Some(equalities),
+                    data,
+                    eq_tol.as_ptr(),
+                ),
                 "nlopt_add_equality_mconstraint",
             )?;
         }
         if !rows.inequalities.is_empty() {
             let k = rows.inequalities.len() as u32;
             check(
-                sys::nlopt_add_inequality_mconstraint(opt.0, k, Some(inequalities), data, ineq_tol.as_ptr()),
+                sys::nlopt_add_inequality_mconstraint(
+                    opt.0,
+                    k,
+                    Some(inequalities),
+                    data,
+                    ineq_tol.as_ptr(),
+                ),
                 "nlopt_add_inequality_mconstraint",
             )?;
         }
-        check(sys::nlopt_set_xtol_rel(opt.0, settings.xtol_rel), "nlopt_set_xtol_rel")?;
-        check(sys::nlopt_set_ftol_rel(opt.0, settings.ftol_rel), "nlopt_set_ftol_rel")?;
-        check(sys::nlopt_set_maxeval(opt.0, settings.max_eval as i32), "nlopt_set_maxeval")?;
+        check(
+            sys::nlopt_set_xtol_rel(opt.0, settings.xtol_rel),
+            "nlopt_set_xtol_rel",
+        )?;
+        check(
+            sys::nlopt_set_ftol_rel(opt.0, settings.ftol_rel),
+            "nlopt_set_ftol_rel",
+        )?;
+        check(
+            sys::nlopt_set_maxeval(opt.0, settings.max_eval as i32),
+            "nlopt_set_maxeval",
+        )?;
         if let Some(t) = settings.max_time {
             check(sys::nlopt_set_maxtime(opt.0, t), "nlopt_set_maxtime")?;
         }
         if let Some(local) = &local {
-            check(sys::nlopt_set_xtol_rel(local.0, settings.xtol_rel), "nlopt_set_xtol_rel (local)")?;
-            check(sys::nlopt_set_ftol_rel(local.0, settings.ftol_rel), "nlopt_set_ftol_rel (local)")?;
-            check(sys::nlopt_set_local_optimizer(opt.0, local.0), "nlopt_set_local_optimizer")?;
+            check(
+                sys::nlopt_set_xtol_rel(local.0, settings.xtol_rel),
+                "nlopt_set_xtol_rel (local)",
+            )?;
+            check(
+                sys::nlopt_set_ftol_rel(local.0, settings.ftol_rel),
+                "nlopt_set_ftol_rel (local)",
+            )?;
+            check(
+                sys::nlopt_set_local_optimizer(opt.0, local.0),
+                "nlopt_set_local_optimizer",
+            )?;
         }
         for (name, value) in options {
             set_option(&opt, name, value)?;
@@ -410,6 +489,20 @@ pub(super) fn solve(
         let mut f = 0.0;
         sys::nlopt_optimize(opt.0, x.as_mut_ptr(), &mut f).0
     };
-    let State { log, failures, fatal_panic, user_stop, evaluations, .. } = state;
-    Ok(RawSolve { code, evaluations, log, failures, fatal_panic, user_stop })
+    let State {
+        log,
+        failures,
+        fatal_panic,
+        user_stop,
+        evaluations,
+        ..
+    } = state;
+    Ok(RawSolve {
+        code,
+        evaluations,
+        log,
+        failures,
+        fatal_panic,
+        user_stop,
+    })
 }

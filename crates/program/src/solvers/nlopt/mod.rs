@@ -80,7 +80,10 @@ impl NloptAlgorithm {
     }
 
     fn supports_equalities(self) -> bool {
-        matches!(self, NloptAlgorithm::Slsqp | NloptAlgorithm::AugLag(_) | NloptAlgorithm::AugLagEq(_))
+        matches!(
+            self,
+            NloptAlgorithm::Slsqp | NloptAlgorithm::AugLag(_) | NloptAlgorithm::AugLagEq(_)
+        )
     }
 
     fn supports_inequalities(self) -> bool {
@@ -120,8 +123,8 @@ impl Default for NloptSettings {
     fn default() -> Self {
         Self {
             algorithm: NloptAlgorithm::Slsqp,
-            xtol_rel: 1e-10,
-            ftol_rel: 1e-14,
+            xtol_rel: 1e-8,
+            ftol_rel: 1e-12,
             constraint_tol: 1e-10,
             feasibility_tol: 1e-6,
             max_eval: 20_000,
@@ -131,9 +134,31 @@ impl Default for NloptSettings {
 }
 
 impl NloptSettings {
+    /// Defaults tuned on the conformance suite: tight tolerances, so that
+    /// SLSQP reports `ROUNDOFF_LIMITED` where it stalls (HS100) instead of
+    /// a false convergence; the augmented Lagrangian's outer loop fails
+    /// with them (`NLOPT_FAILURE` at a converged HS007), so it gets 1e-8 /
+    /// 1e-12.
+    pub fn for_algorithm(algorithm: NloptAlgorithm) -> Self {
+        let (xtol_rel, ftol_rel) = match algorithm {
+            NloptAlgorithm::AugLag(_) | NloptAlgorithm::AugLagEq(_) => (1e-8, 1e-12),
+            _ => (1e-10, 1e-14),
+        };
+        Self {
+            algorithm,
+            xtol_rel,
+            ftol_rel,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field; the error names the bad one.
     pub fn validate(&self) -> Result<(), SolveError> {
-        let bad = |name: &str, reason: String| SolveError::InvalidOption { solver: "NLopt", name: name.into(), reason };
+        let bad = |name: &str, reason: String| SolveError::InvalidOption {
+            solver: "NLopt",
+            name: name.into(),
+            reason,
+        };
         for (name, v) in [
             ("xtol_rel", self.xtol_rel),
             ("ftol_rel", self.ftol_rel),
@@ -141,15 +166,24 @@ impl NloptSettings {
             ("feasibility_tol", self.feasibility_tol),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(bad(name, format!("must be non-negative and finite, got {v}")));
+                return Err(bad(
+                    name,
+                    format!("must be non-negative and finite, got {v}"),
+                ));
             }
         }
         if self.max_eval == 0 || self.max_eval > i32::MAX as usize {
-            return Err(bad("max_eval", format!("must be in 1..=2^31-1, got {}", self.max_eval)));
+            return Err(bad(
+                "max_eval",
+                format!("must be in 1..=2^31-1, got {}", self.max_eval),
+            ));
         }
         if let Some(t) = self.max_time {
             if !(t > 0.0 && t.is_finite()) {
-                return Err(bad("max_time", format!("must be positive and finite, got {t}")));
+                return Err(bad(
+                    "max_time",
+                    format!("must be positive and finite, got {t}"),
+                ));
             }
         }
         Ok(())
@@ -170,9 +204,13 @@ impl Default for NloptSolver {
 }
 
 impl NloptSolver {
-    /// A solver running `algorithm` with default tolerances.
+    /// A solver running `algorithm` with its default tolerances
+    /// ([`NloptSettings::for_algorithm`]).
     pub fn new(algorithm: NloptAlgorithm) -> Self {
-        Self { settings: NloptSettings { algorithm, ..NloptSettings::default() }, options: Vec::new() }
+        Self {
+            settings: NloptSettings::for_algorithm(algorithm),
+            options: Vec::new(),
+        }
     }
 
     /// Replaces the settings.
@@ -210,19 +248,31 @@ impl NloptSolver {
             reason: format!(
                 "{} has no {what} constraints, but row {row} of the program is one{}",
                 alg.name(),
-                binding_of_row(prog, &asm, row).map(|b| format!(" (`{b}`)")).unwrap_or_default()
+                binding_of_row(prog, &asm, row)
+                    .map(|b| format!(" (`{b}`)"))
+                    .unwrap_or_default()
             ),
         };
         if let (false, Some(&(row, _))) = (alg.supports_equalities(), rows.equalities.first()) {
             return Err(unsupported("equality", row));
         }
-        if let (false, Some(&(row, _, _))) = (alg.supports_inequalities(), rows.inequalities.first()) {
+        if let (false, Some(&(row, _, _))) =
+            (alg.supports_inequalities(), rows.inequalities.first())
+        {
             return Err(unsupported("inequality", row));
         }
         let mut options: Vec<(String, OptionValue)> = prog.solver_options(SolverId::Nlopt).to_vec();
         options.extend(self.options.iter().cloned());
         let mut x = asm.initial_point();
-        let raw = ffi::solve(&mut asm, &rows, &self.settings, &options, callback, started, &mut x)?;
+        let raw = ffi::solve(
+            &mut asm,
+            &rows,
+            &self.settings,
+            &options,
+            callback,
+            started,
+            &mut x,
+        )?;
 
         let (mut status, status_name) = map_status(raw.code);
         if status.is_success() && max_violation(&mut asm, &x) > self.settings.feasibility_tol {
