@@ -198,8 +198,8 @@ fn assembled_jacobian_and_hessian_match_finite_differences() {
     let mut values = vec![0.0; asm.jac_nnz()];
     asm.jacobian_values(&x, &mut values).unwrap();
     let mut j = DMatrix::<f64>::zeros(m, n);
-    for k in 0..values.len() {
-        j[(asm.jac_rows[k], asm.jac_cols[k])] += values[k];
+    for (k, &v) in values.iter().enumerate() {
+        j[(asm.jac_rows[k], asm.jac_cols[k])] += v;
     }
     let mut grad = vec![0.0; n];
     asm.gradient(&x, &mut grad).unwrap();
@@ -232,11 +232,11 @@ fn assembled_jacobian_and_hessian_match_finite_differences() {
     let mut hv = vec![0.0; asm.hess_nnz()];
     asm.hessian_values(&x, sigma, &lambda, &mut hv).unwrap();
     let mut hd = DMatrix::<f64>::zeros(n, n);
-    for k in 0..hv.len() {
+    for (k, &v) in hv.iter().enumerate() {
         let (r, c) = (asm.hess_rows[k], asm.hess_cols[k]);
-        hd[(r, c)] += hv[k];
+        hd[(r, c)] += v;
         if r != c {
-            hd[(c, r)] += hv[k];
+            hd[(c, r)] += v;
         }
     }
     let mut lag_grad = |xx: &[f64]| -> Vec<f64> {
@@ -245,8 +245,8 @@ fn assembled_jacobian_and_hessian_match_finite_differences() {
         let mut v = vec![0.0; asm.jac_nnz()];
         asm.jacobian_values(xx, &mut v).unwrap();
         let mut out: Vec<f64> = g.iter().map(|gi| sigma * gi).collect();
-        for k in 0..v.len() {
-            out[asm.jac_cols[k]] += lambda[asm.jac_rows[k]] * v[k];
+        for (k, &vk) in v.iter().enumerate() {
+            out[asm.jac_cols[k]] += lambda[asm.jac_rows[k]] * vk;
         }
         out
     };
