@@ -885,3 +885,21 @@ fn classify_axis(axis: &Vector3<f64>) -> AxisClass {
     }
     AxisClass::General
 }
+
+impl Model {
+    /// The polytopes of the collision elements of `link`, in the link frame
+    /// (see [`Collision::to_polytope`]).
+    pub fn link_polytopes(&self, link: LinkId) -> Result<Vec<mott_geometry::Polytope>> {
+        let l = &self.links[link];
+        l.collisions
+            .iter()
+            .map(|c| {
+                c.to_polytope().map_err(|e| KinematicsError::Polytope {
+                    source_name: self.source.clone(),
+                    link: l.name.clone(),
+                    message: e.to_string(),
+                })
+            })
+            .collect()
+    }
+}

@@ -17,6 +17,7 @@
 //!   circumscribes the circle (vertices at radius `r / cos(pi/16)`).
 //! - capsule: the sphere's points, shifted by `+-l/2` along z.
 
+use mott_geometry::{GeometryError, Polytope};
 use nalgebra::{Point3, Vector3};
 use std::path::{Path, PathBuf};
 
@@ -87,6 +88,18 @@ impl Collision {
             .iter()
             .map(|p| self.origin.transform_point(p))
             .collect()
+    }
+
+    /// The polytope of this element in the link frame: exact for boxes and
+    /// meshes (the convex hull of the vertices), the outer approximation of
+    /// [`Shape::outer_vertices`] for spheres, cylinders and capsules.
+    pub fn to_polytope(&self) -> Result<Polytope, GeometryError> {
+        match &self.shape {
+            Shape::Box { half_extents } => {
+                Ok(Polytope::cuboid(*half_extents)?.transformed(&self.origin.to_pose()))
+            }
+            _ => Polytope::from_vertices(&self.link_vertices()),
+        }
     }
 }
 

@@ -121,6 +121,24 @@ impl Transform<f64> {
         }
     }
 
+    /// Conversion to the geometry crate's pose (the rotation is
+    /// re-orthonormalized only if it drifted by more than 1e-9).
+    pub fn to_pose(&self) -> mott_geometry::Pose {
+        let r = self.rotation;
+        let ortho = (r.transpose() * r - Matrix3::identity()).amax() < 1e-9;
+        let rot = if ortho {
+            nalgebra::Rotation3::from_matrix_unchecked(r)
+        } else {
+            nalgebra::Rotation3::from_matrix(&r)
+        };
+        mott_geometry::Pose::new(rot, self.translation)
+    }
+
+    /// From the geometry crate's pose.
+    pub fn from_pose(pose: &mott_geometry::Pose) -> Self {
+        Transform::new(*pose.rotation.matrix(), pose.translation)
+    }
+
     /// Conversion to nalgebra's isometry (quaternion rotation).
     pub fn to_isometry(&self) -> nalgebra::Isometry3<f64> {
         let rot = nalgebra::Rotation3::from_matrix(&self.rotation);
