@@ -46,6 +46,13 @@ pub trait SmoothConvex {
     /// A length scale of the body (its radius about [`SmoothConvex::interior_point`],
     /// or a bound of it), used for tolerances and initial guesses.
     fn size(&self) -> f64;
+
+    /// A point near the support point in unit direction `n` (a start for
+    /// support-point searches; need not be in the body). Default: the
+    /// interior point moved by `size` along `n`.
+    fn support_hint(&self, n: &Vector3<f64>) -> Point3<f64> {
+        self.interior_point() + n * self.size()
+    }
 }
 
 impl<T: SmoothConvex + ?Sized> SmoothConvex for &T {
@@ -66,5 +73,8 @@ impl<T: SmoothConvex + ?Sized> SmoothConvex for &T {
     }
     fn size(&self) -> f64 {
         (**self).size()
+    }
+    fn support_hint(&self, n: &Vector3<f64>) -> Point3<f64> {
+        (**self).support_hint(n)
     }
 }

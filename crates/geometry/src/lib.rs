@@ -13,12 +13,17 @@
 
 #![forbid(unsafe_code)]
 
+pub mod barrier;
 pub mod convex;
 pub mod distance;
 pub mod ellipsoid;
 pub mod error;
+pub mod lp;
 pub mod polytope;
 pub mod pose;
+pub mod reference;
+pub mod scene;
+pub mod smooth;
 
 pub use convex::SmoothConvex;
 pub use distance::{SignedDistance, polytope_distance};
@@ -26,3 +31,4 @@ pub use ellipsoid::{Ellipsoid, Sphere};
 pub use error::{GeometryError, Result};
 pub use polytope::Polytope;
 pub use pose::{Pose, rpy_rotation};
+pub use smooth::{SmoothPolytope, Smoothing};

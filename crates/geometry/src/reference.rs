@@ -1,0 +1,210 @@
+//! A slow but certain signed distance between two smooth convex bodies,
+//! the ground truth of the MOTT solvers.
+//!
+//! For convex sets `A_i`, `A_j` with support functions `h_i`, `h_j`, the
+//! signed distance (distance apart, minus the penetration depth) is
+//!
+//! ```text
+//!     phi = max over unit a of  F(a) = -h_i(a) - h_j(-a)
+//! ```
+//!
+//! the largest gap along any direction (separating-axis form). `grad F(a) =
+//! x_j(-a) - x_i(a)` (support points), so at the maximum `x_j - x_i = phi a`:
+//! the MOTT conditions. This module evaluates `F` with the barrier-method
+//! support points of [`crate::barrier`] (not with the MOTT equations),
+//! samples 98 directions (a Fibonacci sphere, the centre line and any
+//! hints such as the polytope witness normal), and refines the 4 best by
+//! Newton's method on the sphere with a line search on `F`. Apart, `F` has
+//! one local maximum on the sphere (it is concave and positively
+//! homogeneous), so the result is certain; overlapping, the sampling
+//! guards against the other local maxima.
+//!
+//! ```
+//! use mott_geometry::{Pose, Sphere, reference::smooth_distance};
+//! use nalgebra::Point3;
+//! let s = Sphere::new(Point3::origin(), 1.0)?;
+//! let d = smooth_distance(&s, &Pose::identity(), &s,
+//!     &Pose::from_xyz_rpy(0.0, 3.0, 0.0, 0.0, 0.0, 0.0), &[])?;
+//! assert!((d.phi - 1.0).abs() < 1e-9);
+//! let o = smooth_distance(&s, &Pose::identity(), &s,
+//!     &Pose::from_xyz_rpy(0.0, 1.5, 0.0, 0.0, 0.0, 0.0), &[])?;
+//! assert!((o.phi + 0.5).abs() < 1e-9);
+//! # Ok::<(), mott_geometry::GeometryError>(())
+//! ```
+
+use crate::barrier;
+use crate::convex::SmoothConvex;
+use crate::error::Result;
+use crate::pose::Pose;
+use nalgebra::{Matrix3, Point3, Vector3};
+
+/// The reference signed distance and its witnesses (world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceDistance {
+    /// Signed distance.
+    pub phi: f64,
+    /// Unit direction from `i` toward `j`.
+    pub normal: Vector3<f64>,
+    /// Support point of `i` along `normal`.
+    pub point_i: Point3<f64>,
+    /// Support point of `j` along `-normal`.
+    pub point_j: Point3<f64>,
+}
+
+struct Side<'a, B: ?Sized> {
+    body: &'a B,
+    pose: &'a Pose,
+}
+
+impl<B: SmoothConvex + ?Sized> Side<'_, B> {
+    /// World support point, value and `d x / d n` (world).
+    fn support(&self, n: &Vector3<f64>, warm: Option<Vector3<f64>>) -> Result<(Vector3<f64>, f64, Matrix3<f64>)> {
+        let m = self.pose.inverse_transform_vector(n);
+        let warm = warm.map(|w| self.pose.inverse_transform_point(&Point3::from(w)).coords);
+        let (s, _) = barrier::support_from(self.body, &m, warm)?;
+        let x = self.pose.transform_point(&Point3::from(s)).coords;
+        // sensitivity: ds = lam (H^-1 - H^-1 m m^T H^-1 / m^T H^-1 m) dm
+        let (_, dg, h) = self.body.evaluate(&s);
+        let lam = dg.norm() / m.norm().max(1e-300);
+        let mut dm = Matrix3::zeros();
+        if let Some(hi) = h.try_inverse() {
+            let him = hi * m;
+            let den = m.dot(&him);
+            if den > 0.0 {
+                dm = (hi - him * him.transpose() / den) * lam;
+            }
+        }
+        let r = self.pose.rotation_matrix();
+        Ok((x, n.dot(&x), r * dm * r.transpose()))
+    }
+}
+
+fn fibonacci(k: usize) -> Vec<Vector3<f64>> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..k)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
+            let r = (1.0 - z * z).sqrt();
+            let th = golden * i as f64;
+            Vector3::new(r * th.cos(), r * th.sin(), z)
+        })
+        .collect()
+}
+
+/// The signed distance between `body_i` at `pose_i` and `body_j` at
+/// `pose_j` (bodies in their frames), by the support-function method
+/// described in the module docs. `hints` are extra candidate directions
+/// (from `i` toward `j`, need not be unit).
+pub fn smooth_distance<A, B>(
+    body_i: &A,
+    pose_i: &Pose,
+    body_j: &B,
+    pose_j: &Pose,
+    hints: &[Vector3<f64>],
+) -> Result<ReferenceDistance>
+where
+    A: SmoothConvex + ?Sized,
+    B: SmoothConvex + ?Sized,
+{
+    let si = Side { body: body_i, pose: pose_i };
+    let sj = Side { body: body_j, pose: pose_j };
+    let eval_w = |n: &Vector3<f64>, wi: Option<Vector3<f64>>, wj: Option<Vector3<f64>>| -> Result<(f64, Vector3<f64>, Vector3<f64>, Matrix3<f64>)> {
+        let (xi, hi, mi) = si.support(n, wi)?;
+        let (xj, hj, mj) = sj.support(&(-n), wj)?;
+        Ok((-hi - hj, xi, xj, mi + mj))
+    };
+    let eval = |n: &Vector3<f64>| eval_w(n, None, None);
+    let ci = pose_i.transform_point(&body_i.interior_point());
+    let cj = pose_j.transform_point(&body_j.interior_point());
+    let mut cands: Vec<Vector3<f64>> = fibonacci(96);
+    if (cj - ci).norm() > 0.0 {
+        cands.push((cj - ci).normalize());
+    }
+    for h in hints {
+        if h.norm() > 0.0 && h.iter().all(|v| v.is_finite()) {
+            cands.push(h.normalize());
+        }
+    }
+    let mut scored = Vec::with_capacity(cands.len());
+    for n in cands {
+        let f = eval(&n)?.0;
+        scored.push((f, n));
+    }
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut best: Option<ReferenceDistance> = None;
+    let size = body_i.size() + body_j.size();
+    for &(_, n0) in scored.iter().take(4) {
+        let mut n = n0;
+        let (mut f, mut xi, mut xj, mut m) = eval(&n)?;
+        for _ in 0..100 {
+            let d = xj - xi; // gradient of F
+            let gt = d - n * d.dot(&n);
+            if gt.norm() <= 1e-13 * size.max(1e-300) {
+                break;
+            }
+            // Riemannian Newton step in the tangent plane
+            let p = Matrix3::identity() - n * n.transpose();
+            let hr = p * (-m) * p - p * d.dot(&n);
+            // solve in a tangent basis
+            let e1 = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            let e1 = (e1 - n * e1.dot(&n)).normalize();
+            let e2 = n.cross(&e1);
+            let h2 = nalgebra::Matrix2::new(
+                e1.dot(&(hr * e1)),
+                e1.dot(&(hr * e2)),
+                e2.dot(&(hr * e1)),
+                e2.dot(&(hr * e2)),
+            );
+            let g2 = nalgebra::Vector2::new(e1.dot(&gt), e2.dot(&gt));
+            let mut step = gt / size.max(1e-300);
+            if let Some(ch) = (-h2).cholesky() {
+                let s2 = ch.solve(&g2);
+                step = e1 * s2.x + e2 * s2.y;
+            }
+            if step.norm() > 0.5 {
+                step *= 0.5 / step.norm();
+            }
+            let mut s = 1.0;
+            let mut moved = false;
+            for _ in 0..40 {
+                let nn = (n + step * s).normalize();
+                let r = eval_w(&nn, Some(xi), Some(xj))?;
+                if r.0 >= f + 1e-4 * s * gt.dot(&step) {
+                    n = nn;
+                    (f, xi, xj, m) = r;
+                    moved = true;
+                    break;
+                }
+                s *= 0.5;
+            }
+            if !moved {
+                // try a plain gradient step before giving up
+                let mut s = 1.0 / size.max(1e-300);
+                let mut ok = false;
+                for _ in 0..40 {
+                    let nn = (n + gt * s).normalize();
+                    let r = eval_w(&nn, Some(xi), Some(xj))?;
+                    if r.0 > f {
+                        n = nn;
+                        (f, xi, xj, m) = r;
+                        ok = true;
+                        break;
+                    }
+                    s *= 0.5;
+                }
+                if !ok {
+                    break;
+                }
+            }
+        }
+        if best.is_none_or(|b| f > b.phi) {
+            best = Some(ReferenceDistance {
+                phi: f,
+                normal: n,
+                point_i: Point3::from(xi),
+                point_j: Point3::from(xj),
+            });
+        }
+    }
+    Ok(best.expect("at least one candidate direction"))
+}

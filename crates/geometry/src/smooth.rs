@@ -1,0 +1,366 @@
+//! Smooth inner approximations of polytopes (paper section "Smooth
+//! Approximations of Polyhedra").
+//!
+//! A polytope is `{x : y = A x - b <= 0}`. With `ybar_k = max over the
+//! polytope of -y_k` (its width along facet normal `k`, one LP per facet,
+//! paper section "Choosing bounds for the superquadric", see [`ybar`]) the
+//! paper's smoothing is the superquadric
+//!
+//! ```text
+//!     Paper:     s_k = 2 y_k / ybar_k + 1   (in [-1, 1] on the polytope)
+//!                || s ||_{2 rho}^{2 rho} = sum_k s_k^{2 rho} <= 1
+//! ```
+//!
+//! Because `s` reaches `-1` on the far side, the opposite facet counts as
+//! much as the near one: a box face moves in by the factor `2^(-1/(2 rho))`.
+//! The second smoothing of this crate is one-sided:
+//!
+//! ```text
+//!     OneSided:  t_k = 1 + y_k / ybar_k     (in [0, 1] on the polytope)
+//!                || t ||_{6 rho}^{6 rho} = sum_k t_k^{6 rho} <= 1
+//! ```
+//!
+//! Far facets contribute about nothing (`t` near 0 there), so faces barely
+//! move (a box face by `< 0.01` of its half-width at rho 1); the exponent
+//! `6 rho` sets the same corner rounding scale as the paper's `2 rho` on a
+//! scale of `ybar / 2` would with `ybar/3`: its surface is 1.5 times as
+//! steep as the paper's at a face (`d t^N / dy = 6 rho / ybar` against
+//! `4 rho / ybar`). Both sets are inside the polytope (outside it some
+//! `y_k > 0`, so that term alone exceeds 1), convex (a norm of an affine
+//! map) and strictly convex (the facet normals span space), with
+//! infinitely smooth boundaries.
+//!
+//! `g`: the raw `sum s^(2 rho) - 1` is badly scaled at high rho (its
+//! gradient is `~2 rho` on the surface and grows like `|s|^(2 rho - 1)`
+//! off it), so the [`SmoothConvex`] implementation returns the
+//! better-conditioned function with the same zero set
+//!
+//! ```text
+//!     g(x) = L (|| s(x) ||_N - 1),   L = min_k ybar_k / 2 (Paper) or min_k ybar_k (OneSided)
+//! ```
+//!
+//! (`N` the exponent), which is convex, positively 1-homogeneous in `s`
+//! and about a signed distance in metres near the faces. The raw form is
+//! [`SmoothPolytope::raw_value`].
+//!
+//! The approximation error is known: [`SmoothPolytope::face_insets`] (how
+//! far each facet's support plane moves in), [`SmoothPolytope::vertex_insets`]
+//! (distance of each vertex to the smoothed set) and
+//! [`SmoothPolytope::inset`], their maximum `h` over the vertices: the
+//! distance to the smoothed set is convex, so its maximum over the
+//! polytope is at a vertex and every point of the polytope is within `h`
+//! of the smoothed set (the Hausdorff distance). Two bodies whose smoothed
+//! sets are `phi >= h_i + h_j` apart are clear.
+//!
+//! ```
+//! use mott_geometry::{Polytope, SmoothConvex, SmoothPolytope, Smoothing};
+//! use nalgebra::Vector3;
+//! let cube = Polytope::cuboid(Vector3::new(1.0, 1.0, 1.0))?;
+//! let paper = SmoothPolytope::new(&cube, 3, Smoothing::Paper)?;
+//! // the paper's face moves in by 2^(-1/6)
+//! let f = 2f64.powf(-1.0 / 6.0);
+//! assert!(paper.value(&Vector3::new(f, 0.0, 0.0)).abs() < 1e-12);
+//! let one = SmoothPolytope::new(&cube, 3, Smoothing::OneSided)?;
+//! assert!(one.face_insets()?[0] < 1e-4);
+//! assert!(one.inset()? < paper.inset()?);
+//! # Ok::<(), mott_geometry::GeometryError>(())
+//! ```
+
+use crate::barrier;
+use crate::convex::SmoothConvex;
+use crate::error::{GeometryError, Result};
+use crate::lp::solve_lp;
+use crate::polytope::Polytope;
+use nalgebra::{Matrix3, Point3, Vector3};
+
+/// Which smooth inner approximation of a polytope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+pub enum Smoothing {
+    /// The paper's `sum (2 y / ybar + 1)^(2 rho) <= 1`.
+    #[default]
+    Paper,
+    /// This crate's one-sided `sum (1 + y / ybar)^(6 rho) <= 1`.
+    OneSided,
+}
+
+/// The one-sided smoothing's exponent is this times `rho`.
+pub const ONE_SIDED_EXPONENT_PER_RHO: u32 = 6;
+
+impl Smoothing {
+    /// A short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Smoothing::Paper => "paper",
+            Smoothing::OneSided => "one-sided",
+        }
+    }
+
+    /// The exponent `N` of `sum t_k^N <= 1` at `rho`.
+    pub fn exponent(self, rho: u32) -> u32 {
+        match self {
+            Smoothing::Paper => 2 * rho,
+            Smoothing::OneSided => ONE_SIDED_EXPONENT_PER_RHO * rho,
+        }
+    }
+}
+
+/// `ybar_k = b_k - min {a_k . x : A x <= b}` for every facet, one LP each
+/// (clarabel).
+pub fn ybar(poly: &Polytope) -> Result<Vec<f64>> {
+    let g: Vec<Vec<f64>> = poly.normals().iter().map(|a| vec![a.x, a.y, a.z]).collect();
+    let h = poly.offsets().to_vec();
+    let mut out = Vec::with_capacity(g.len());
+    for (k, a) in poly.normals().iter().enumerate() {
+        let lp = solve_lp(&[a.x, a.y, a.z], &g, &h, &[], &[], &format!("ybar of facet {k}"))?;
+        out.push(poly.offsets()[k] - lp.value);
+    }
+    Ok(out)
+}
+
+/// `ybar` by vertex enumeration (`b_k - min_v a_k . v`), to check [`ybar`].
+pub fn ybar_by_vertices(poly: &Polytope) -> Vec<f64> {
+    poly.normals()
+        .iter()
+        .zip(poly.offsets())
+        .map(|(a, b)| b - poly.vertices().iter().map(|v| a.dot(&v.coords)).fold(f64::INFINITY, f64::min))
+        .collect()
+}
+
+/// A polytope smoothed into a strictly convex set with a smooth boundary.
+#[derive(Debug, Clone)]
+pub struct SmoothPolytope {
+    polytope: Polytope,
+    rho: u32,
+    smoothing: Smoothing,
+    ybar: Vec<f64>,
+    /// `t_k(x) = coef_k . x + cst_k`.
+    coef: Vec<Vector3<f64>>,
+    cst: Vec<f64>,
+    exponent: i32,
+    scale: f64,
+    deepest: Point3<f64>,
+    min_norm: f64,
+    size: f64,
+}
+
+impl SmoothPolytope {
+    /// Smooths `poly` (body frame) with exponent parameter `rho >= 1`,
+    /// computing `ybar` by LP.
+    ///
+    /// Errors: [`GeometryError::InvalidParameter`] (`rho` 0 or above 1000),
+    /// [`GeometryError::Lp`], [`GeometryError::EmptySmoothedSet`].
+    pub fn new(poly: &Polytope, rho: u32, smoothing: Smoothing) -> Result<SmoothPolytope> {
+        let yb = ybar(poly)?;
+        Self::with_ybar(poly, yb, rho, smoothing)
+    }
+
+    /// As [`SmoothPolytope::new`] with precomputed bounds (one per facet).
+    pub fn with_ybar(poly: &Polytope, ybar: Vec<f64>, rho: u32, smoothing: Smoothing) -> Result<SmoothPolytope> {
+        if rho == 0 || rho > 1000 {
+            return Err(GeometryError::InvalidParameter {
+                what: format!("rho is {rho}, must be an integer in 1..=1000"),
+            });
+        }
+        if ybar.len() != poly.num_facets() {
+            return Err(GeometryError::SizeMismatch {
+                what: format!("{} ybar values for {} facets", ybar.len(), poly.num_facets()),
+            });
+        }
+        for (k, &v) in ybar.iter().enumerate() {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(GeometryError::InvalidParameter {
+                    what: format!("ybar[{k}] is {v}, must be positive and finite"),
+                });
+            }
+        }
+        let (coef, cst): (Vec<Vector3<f64>>, Vec<f64>) = poly
+            .normals()
+            .iter()
+            .zip(poly.offsets())
+            .zip(&ybar)
+            .map(|((a, &b), &yb)| match smoothing {
+                Smoothing::Paper => (a * (2.0 / yb), 1.0 - 2.0 * b / yb),
+                Smoothing::OneSided => (a / yb, 1.0 - b / yb),
+            })
+            .unzip();
+        let ymin = ybar.iter().copied().fold(f64::INFINITY, f64::min);
+        let scale = match smoothing {
+            Smoothing::Paper => ymin / 2.0,
+            Smoothing::OneSided => ymin,
+        };
+        let mut sp = SmoothPolytope {
+            polytope: poly.clone(),
+            rho,
+            smoothing,
+            ybar,
+            coef,
+            cst,
+            exponent: smoothing.exponent(rho) as i32,
+            scale,
+            deepest: poly.interior_point(),
+            min_norm: f64::INFINITY,
+            size: poly.radius(),
+        };
+        let (x, f) = sp.minimize_norm(poly.interior_point().coords);
+        sp.deepest = Point3::from(x);
+        sp.min_norm = f;
+        if !(f < 1.0 - 1e-9) {
+            return Err(GeometryError::EmptySmoothedSet {
+                smoothing: smoothing.name(),
+                rho,
+                min_value: scale * (f - 1.0),
+            });
+        }
+        sp.size = poly
+            .vertices()
+            .iter()
+            .fold(0.0f64, |m, v| m.max((v - sp.deepest).norm()));
+        Ok(sp)
+    }
+
+    /// `|| t(x) ||_N`, its gradient and Hessian (the core of `g`).
+    #[inline]
+    fn norm_eval(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        let n = self.exponent;
+        let mut m = 0.0f64;
+        for (c, d) in self.coef.iter().zip(&self.cst) {
+            m = m.max((c.dot(x) + d).abs());
+        }
+        if m == 0.0 {
+            return (0.0, Vector3::zeros(), Matrix3::zeros());
+        }
+        let mut s = 0.0;
+        for (c, d) in self.coef.iter().zip(&self.cst) {
+            s += ((c.dot(x) + d) / m).powi(n);
+        }
+        let f = m * s.powf(1.0 / n as f64);
+        let mut grad = Vector3::zeros();
+        let mut hess = Matrix3::zeros();
+        for (c, d) in self.coef.iter().zip(&self.cst) {
+            let q = (c.dot(x) + d) / f;
+            let v = q.powi(n - 2);
+            let w = v * q;
+            grad += c * w;
+            hess += (c * c.transpose()) * v;
+        }
+        hess = (hess - grad * grad.transpose()) * ((n - 1) as f64 / f);
+        (f, grad, hess)
+    }
+
+    /// Damped Newton on the convex `|| t(x) ||_N` from `x0`.
+    fn minimize_norm(&self, x0: Vector3<f64>) -> (Vector3<f64>, f64) {
+        let mut x = x0;
+        let (mut f, _, _) = self.norm_eval(&x);
+        for _ in 0..200 {
+            let (_, gr, h) = self.norm_eval(&x);
+            let dx = match h.cholesky() {
+                Some(ch) => -ch.solve(&gr),
+                None => -gr * self.scale * self.scale,
+            };
+            let dec = -gr.dot(&dx);
+            if !(dec > 1e-15) {
+                break;
+            }
+            let mut s = 1.0;
+            let mut moved = false;
+            for _ in 0..50 {
+                let xn = x + dx * s;
+                let fnew = self.norm_eval(&xn).0;
+                if fnew <= f - 0.25 * s * dec {
+                    x = xn;
+                    f = fnew;
+                    moved = true;
+                    break;
+                }
+                s *= 0.5;
+            }
+            if !moved {
+                break;
+            }
+        }
+        (x, f)
+    }
+
+    /// The raw superquadric `sum_k t_k(x)^N - 1` (same zero set as `g`).
+    pub fn raw_value(&self, x: &Vector3<f64>) -> f64 {
+        self.coef
+            .iter()
+            .zip(&self.cst)
+            .map(|(c, d)| (c.dot(x) + d).powi(self.exponent))
+            .sum::<f64>()
+            - 1.0
+    }
+
+    /// The polytope (body frame).
+    pub fn polytope(&self) -> &Polytope {
+        &self.polytope
+    }
+
+    /// The exponent parameter.
+    pub fn rho(&self) -> u32 {
+        self.rho
+    }
+
+    /// Which smoothing.
+    pub fn smoothing(&self) -> Smoothing {
+        self.smoothing
+    }
+
+    /// The bounds `ybar`, one per facet.
+    pub fn ybar(&self) -> &[f64] {
+        &self.ybar
+    }
+
+    /// The scale `L` of `g = L (||t||_N - 1)`.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The minimum of `g` (at the deepest point, [`SmoothConvex::interior_point`]).
+    pub fn min_value(&self) -> f64 {
+        self.scale * (self.min_norm - 1.0)
+    }
+
+    /// For each facet `k`, `b_k - max {a_k . x : x smoothed}`: how far its
+    /// support plane moves in.
+    pub fn face_insets(&self) -> Result<Vec<f64>> {
+        self.polytope
+            .normals()
+            .iter()
+            .zip(self.polytope.offsets())
+            .map(|(a, b)| barrier::support(self, a).map(|(_, h)| (b - h).max(0.0)))
+            .collect()
+    }
+
+    /// For each vertex, its distance to the smoothed set.
+    pub fn vertex_insets(&self) -> Result<Vec<f64>> {
+        self.polytope
+            .vertices()
+            .iter()
+            .map(|v| barrier::project(self, &v.coords).map(|(_, d)| d))
+            .collect()
+    }
+
+    /// `h`: the largest vertex inset, the Hausdorff distance from the
+    /// polytope to the smoothed set.
+    pub fn inset(&self) -> Result<f64> {
+        Ok(self.vertex_insets()?.into_iter().fold(0.0, f64::max))
+    }
+}
+
+impl SmoothConvex for SmoothPolytope {
+    #[inline]
+    fn evaluate(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        let (f, g, h) = self.norm_eval(x);
+        (self.scale * (f - 1.0), g * self.scale, h * self.scale)
+    }
+    fn interior_point(&self) -> Point3<f64> {
+        self.deepest
+    }
+    fn size(&self) -> f64 {
+        self.size
+    }
+    fn support_hint(&self, n: &Vector3<f64>) -> Point3<f64> {
+        self.polytope.support(n).0
+    }
+}
