@@ -45,9 +45,9 @@
 
 use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Point3, Vector3};
 
+use crate::Transform;
 use crate::error::{KinematicsError, Result};
 use crate::model::{JointId, JointKind, LinkId, Model};
-use crate::Transform;
 
 /// Preallocated results of [`Model::update`]: link poses, joint axes and
 /// origins at one `q`. Make one per model (and per thread).
@@ -105,7 +105,11 @@ impl Workspace {
     }
 }
 
-fn shape_error(what: &'static str, expected: (usize, usize), got: (usize, usize)) -> KinematicsError {
+fn shape_error(
+    what: &'static str,
+    expected: (usize, usize),
+    got: (usize, usize),
+) -> KinematicsError {
     KinematicsError::Dimension {
         what,
         expected: format!("{}x{}", expected.0, expected.1),
@@ -161,7 +165,12 @@ impl Model {
 
     /// The `6 x n` geometric Jacobian of `link` (rows 0-2 angular velocity,
     /// rows 3-5 velocity of the link origin, world coordinates) into `out`.
-    pub fn frame_jacobian(&self, ws: &Workspace, link: LinkId, out: &mut Matrix6xX<f64>) -> Result<()> {
+    pub fn frame_jacobian(
+        &self,
+        ws: &Workspace,
+        link: LinkId,
+        out: &mut Matrix6xX<f64>,
+    ) -> Result<()> {
         let n = self.num_variables();
         if out.ncols() != n {
             return Err(shape_error("frame Jacobian", (6, n), (6, out.ncols())));

@@ -17,9 +17,9 @@
 
 use nalgebra::{Matrix3, RealField, Vector3};
 
+use crate::Transform;
 use crate::error::{KinematicsError, Result};
 use crate::model::{AxisClass, JointId, JointKind, LinkId, Model};
-use crate::Transform;
 
 /// `r * Rot(axis, theta)` for a canonical axis `sign * e_i`, by mixing the
 /// columns of `r`; otherwise by Rodrigues' formula.

@@ -50,5 +50,5 @@ pub use model::{
     ModelBuilder, Variable,
 };
 pub use shapes::{Collision, Shape};
-pub use transform::{axis_angle_matrix, rpy_matrix, Transform};
-pub use urdf::{load_urdf, UrdfLoader, PACKAGE_PATH_ENV};
+pub use transform::{Transform, axis_angle_matrix, rpy_matrix};
+pub use urdf::{PACKAGE_PATH_ENV, UrdfLoader, load_urdf};

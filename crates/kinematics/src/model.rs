@@ -16,9 +16,9 @@
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
+use crate::Transform;
 use crate::error::{KinematicsError, Result};
 use crate::shapes::Collision;
-use crate::Transform;
 
 /// Index of a link in [`Model::links`] (topological order).
 pub type LinkId = usize;
@@ -297,7 +297,7 @@ pub(crate) enum AxisClass {
 /// ));
 /// let model = b.build().unwrap();
 /// assert_eq!(model.variable_names(), vec!["shoulder"]);
-/// let poses = model.forward_kinematics(&[0.5]).unwrap();
+/// let poses = model.forward_kinematics(&[0.5_f64]).unwrap();
 /// let arm = model.link_id("arm").unwrap();
 /// assert!((poses[arm].translation.z - 1.0).abs() < 1e-12);
 /// ```
@@ -517,13 +517,52 @@ impl ModelBuilder {
         let id = Transform::identity();
         let (px, py, pz, pyaw, ppitch) = (l("x"), l("y"), l("z"), l("yaw"), l("pitch"));
         let none = Limits::NONE;
-        self.add_joint(JointSpec::prismatic(&j("x"), parent, &px, id, Vector3::x(), none));
-        self.add_joint(JointSpec::prismatic(&j("y"), &px, &py, id, Vector3::y(), none));
-        self.add_joint(JointSpec::prismatic(&j("z"), &py, &pz, id, Vector3::z(), none));
+        self.add_joint(JointSpec::prismatic(
+            &j("x"),
+            parent,
+            &px,
+            id,
+            Vector3::x(),
+            none,
+        ));
+        self.add_joint(JointSpec::prismatic(
+            &j("y"),
+            &px,
+            &py,
+            id,
+            Vector3::y(),
+            none,
+        ));
+        self.add_joint(JointSpec::prismatic(
+            &j("z"),
+            &py,
+            &pz,
+            id,
+            Vector3::z(),
+            none,
+        ));
         // Variables follow the order of the joints: roll, pitch, yaw.
-        self.add_joint(JointSpec::continuous(&j("roll"), &ppitch, name, id, Vector3::x()));
-        self.add_joint(JointSpec::continuous(&j("pitch"), &pyaw, &ppitch, id, Vector3::y()));
-        self.add_joint(JointSpec::continuous(&j("yaw"), &pz, &pyaw, id, Vector3::z()));
+        self.add_joint(JointSpec::continuous(
+            &j("roll"),
+            &ppitch,
+            name,
+            id,
+            Vector3::x(),
+        ));
+        self.add_joint(JointSpec::continuous(
+            &j("pitch"),
+            &pyaw,
+            &ppitch,
+            id,
+            Vector3::y(),
+        ));
+        self.add_joint(JointSpec::continuous(
+            &j("yaw"),
+            &pz,
+            &pyaw,
+            id,
+            Vector3::z(),
+        ));
         self
     }
 
@@ -630,7 +669,9 @@ impl ModelBuilder {
             child_of_joint.push(c);
             check_joint(&src, j)?;
         }
-        let roots: Vec<usize> = (0..n_links).filter(|&l| parent_joint[l].is_none()).collect();
+        let roots: Vec<usize> = (0..n_links)
+            .filter(|&l| parent_joint[l].is_none())
+            .collect();
         if single_root && roots.len() != 1 {
             // With no root at all, every link has a parent: a cycle.
             if roots.is_empty() && !self.joints.is_empty() {
@@ -724,15 +765,12 @@ impl ModelBuilder {
             let (mut mult, mut off) = (1.0, 0.0);
             let mut cur = ji;
             let mut steps = 0;
-            loop {
-                let Actuation::Mimic {
-                    joint: ref master,
-                    multiplier,
-                    offset,
-                } = self.joints[cur].actuation
-                else {
-                    break;
-                };
+            while let Actuation::Mimic {
+                joint: ref master,
+                multiplier,
+                offset,
+            } = self.joints[cur].actuation
+            {
                 // theta_cur = multiplier * theta_master + offset.
                 off += mult * offset;
                 mult *= multiplier;
@@ -841,7 +879,12 @@ fn check_joint(src: &str, j: &JointSpec) -> Result<()> {
         reason,
     };
     let o = &j.origin;
-    if !o.rotation.iter().chain(o.translation.iter()).all(|v| v.is_finite()) {
+    if !o
+        .rotation
+        .iter()
+        .chain(o.translation.iter())
+        .all(|v| v.is_finite())
+    {
         return Err(bad("the origin is not finite".to_owned()));
     }
     if j.kind.is_moving() {
@@ -857,7 +900,9 @@ fn check_joint(src: &str, j: &JointSpec) -> Result<()> {
         }
         if j.actuation == Actuation::Own
             && j.kind != JointKind::Continuous
-            && (j.limits.lower.is_nan() || j.limits.upper.is_nan() || j.limits.lower > j.limits.upper)
+            && (j.limits.lower.is_nan()
+                || j.limits.upper.is_nan()
+                || j.limits.lower > j.limits.upper)
         {
             return Err(bad(format!(
                 "the lower limit {} is above the upper limit {}",
@@ -869,7 +914,9 @@ fn check_joint(src: &str, j: &JointSpec) -> Result<()> {
         } = j.actuation
         {
             if !(multiplier.is_finite() && offset.is_finite()) {
-                return Err(bad("the mimic multiplier and offset must be finite".to_owned()));
+                return Err(bad(
+                    "the mimic multiplier and offset must be finite".to_owned()
+                ));
             }
         }
     }

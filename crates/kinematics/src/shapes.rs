@@ -12,7 +12,8 @@
 //!   scaled by `r / d_min`, where `d_min` is the smallest distance from the
 //!   centre to the plane of one of its 80 triangles; every ray from the
 //!   centre leaves the hull past some triangle, so the hull contains the
-//!   ball (`d_min` is about 0.9393 of the circumradius).
+//!   ball (`d_min` is 0.9342 of the circumradius, so the vertices sit at
+//!   `1.0705 r`).
 //! - cylinder (axis z, radius `r`, length `l`): a 16-gon prism whose polygon
 //!   circumscribes the circle (vertices at radius `r / cos(pi/16)`).
 //! - capsule: the sphere's points, shifted by `+-l/2` along z.
@@ -279,7 +280,11 @@ pub fn read_mesh_vertices(path: &Path, scale: [f64; 3]) -> Result<Vec<Point3<f64
             return Err("a vertex is not finite".to_owned());
         }
         if seen.insert(p.map(f64::to_bits)) {
-            out.push(Point3::new(p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]));
+            out.push(Point3::new(
+                p[0] * scale[0],
+                p[1] * scale[1],
+                p[2] * scale[2],
+            ));
         }
     }
     if out.len() < 4 {
@@ -304,7 +309,7 @@ mod tests {
             assert!(n.dot(&pts[a].coords).abs() >= 0.5 - 1e-12);
         }
         // And not wastefully far.
-        assert!(pts[0].coords.norm() < 0.5 * 1.07);
+        assert!(pts[0].coords.norm() < 0.5 * 1.071);
     }
 
     #[test]

@@ -22,10 +22,10 @@
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
+use crate::Transform;
 use crate::error::{KinematicsError, Result};
 use crate::model::{Actuation, JointKind, JointSpec, Limits, Model, ModelBuilder};
-use crate::shapes::{read_mesh_vertices, Collision, Shape};
-use crate::Transform;
+use crate::shapes::{Collision, Shape, read_mesh_vertices};
 
 /// The environment variable with extra package search directories
 /// (colon-separated).
@@ -207,7 +207,7 @@ impl UrdfLoader {
                         }
                     }
                     urdf_rs::Geometry::Capsule { radius, length } => {
-                        if !positive(*radius) || !(length.is_finite() && *length >= 0.0) {
+                        if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
                             return Err(bad(format!(
                                 "capsule radius {radius} and length {length} must be positive"
                             )));
@@ -274,7 +274,11 @@ impl UrdfLoader {
             } else {
                 f64::INFINITY
             };
-            let effort = if l.effort > 0.0 { l.effort } else { f64::INFINITY };
+            let effort = if l.effort > 0.0 {
+                l.effort
+            } else {
+                f64::INFINITY
+            };
             let actuation = match &j.mimic {
                 Some(m) => Actuation::Mimic {
                     joint: m.joint.clone(),

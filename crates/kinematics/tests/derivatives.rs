@@ -7,7 +7,7 @@
 //! dual-arm model.
 
 use mott_kinematics::{
-    load_urdf, Collision, JointSpec, Limits, Model, ModelBuilder, Transform, Workspace,
+    Collision, JointSpec, Limits, Model, ModelBuilder, Transform, Workspace, load_urdf,
 };
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6xX, Point3, Vector3};
 use num_dual::HyperDual64;
@@ -17,7 +17,18 @@ const DUAL_PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/dual
 /// Every joint kind, mimics with multipliers and offsets, general axes.
 fn zoo() -> Model {
     let mut b = ModelBuilder::new();
-    for l in ["world", "a", "b", "c", "d", "e", "f", "g", "other_root", "h"] {
+    for l in [
+        "world",
+        "a",
+        "b",
+        "c",
+        "d",
+        "e",
+        "f",
+        "g",
+        "other_root",
+        "h",
+    ] {
         b.add_link(l);
     }
     let t = |xyz: [f64; 3], rpy: [f64; 3]| Transform::from_xyz_rpy(xyz, rpy);
@@ -38,21 +49,53 @@ fn zoo() -> Model {
         Vector3::new(0.3, -1.0, 0.2),
         lim,
     ));
-    b.add_joint(JointSpec::fixed("j_c", "b", "c", t([0.2, 0.0, -0.1], [1.0, 0.2, -0.4])));
+    b.add_joint(JointSpec::fixed(
+        "j_c",
+        "b",
+        "c",
+        t([0.2, 0.0, -0.1], [1.0, 0.2, -0.4]),
+    ));
     // Mimics j_a on the same chain: q[j_a] appears twice in the chain of c and below.
     b.add_joint(
-        JointSpec::revolute("j_d", "c", "d", t([0.3, 0.1, 0.0], [-0.5, 0.0, 0.9]), Vector3::y(), lim)
-            .mimic("j_a", -1.7, 0.3),
+        JointSpec::revolute(
+            "j_d",
+            "c",
+            "d",
+            t([0.3, 0.1, 0.0], [-0.5, 0.0, 0.9]),
+            Vector3::y(),
+            lim,
+        )
+        .mimic("j_a", -1.7, 0.3),
     );
-    b.add_joint(JointSpec::continuous("j_e", "d", "e", t([0.0, 0.0, 0.25], [0.0; 3]), -Vector3::x()));
+    b.add_joint(JointSpec::continuous(
+        "j_e",
+        "d",
+        "e",
+        t([0.0, 0.0, 0.25], [0.0; 3]),
+        -Vector3::x(),
+    ));
     // A prismatic mimic of the prismatic j_b, and a mimic of a mimic.
     b.add_joint(
-        JointSpec::prismatic("j_f", "e", "f", t([0.1, -0.2, 0.0], [0.2; 3]), Vector3::z(), lim)
-            .mimic("j_b", 0.6, -0.05),
+        JointSpec::prismatic(
+            "j_f",
+            "e",
+            "f",
+            t([0.1, -0.2, 0.0], [0.2; 3]),
+            Vector3::z(),
+            lim,
+        )
+        .mimic("j_b", 0.6, -0.05),
     );
     b.add_joint(
-        JointSpec::revolute("j_g", "f", "g", t([0.0, 0.15, 0.05], [0.0, 0.0, 0.3]), -Vector3::z(), lim)
-            .mimic("j_d", 2.0, 0.1),
+        JointSpec::revolute(
+            "j_g",
+            "f",
+            "g",
+            t([0.0, 0.15, 0.05], [0.0, 0.0, 0.3]),
+            -Vector3::z(),
+            lim,
+        )
+        .mimic("j_d", 2.0, 0.1),
     );
     b.add_joint(JointSpec::revolute(
         "j_h",
@@ -62,8 +105,13 @@ fn zoo() -> Model {
         Vector3::new(0.0, 1.0, 1.0),
         lim,
     ));
-    b.set_root_pose("other_root", t([1.0, -1.0, 0.5], [0.1, 0.2, 0.3])).unwrap();
-    b.add_free_body("box", "g", vec![Collision::cuboid_at(Vector3::zeros(), Vector3::repeat(0.1))]);
+    b.set_root_pose("other_root", t([1.0, -1.0, 0.5], [0.1, 0.2, 0.3]))
+        .unwrap();
+    b.add_free_body(
+        "box",
+        "g",
+        vec![Collision::cuboid_at(Vector3::zeros(), Vector3::repeat(0.1))],
+    );
     b.build().unwrap()
 }
 
@@ -75,7 +123,10 @@ fn dual_panda() -> Model {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
     fn vec3(&mut self) -> Vector3<f64> {
@@ -100,7 +151,11 @@ fn configs(model: &Model, count: usize, seed: u64) -> Vec<Vec<f64>> {
 }
 
 fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(s[(2, 1)] - s[(1, 2)], s[(0, 2)] - s[(2, 0)], s[(1, 0)] - s[(0, 1)]) * 0.5
+    Vector3::new(
+        s[(2, 1)] - s[(1, 2)],
+        s[(0, 2)] - s[(2, 0)],
+        s[(1, 0)] - s[(0, 1)],
+    ) * 0.5
 }
 
 /// Hyper-dual joint vector with eps1 on variable a, eps2 on variable b.
@@ -150,12 +205,19 @@ fn check_model(model: &Model, count: usize, seed: u64) {
                 let mut qm = q.clone();
                 qp[a] += h;
                 qm[a] -= h;
-                (model.forward_kinematics(&qp).unwrap(), model.forward_kinematics(&qm).unwrap())
+                (
+                    model.forward_kinematics(&qp).unwrap(),
+                    model.forward_kinematics(&qm).unwrap(),
+                )
             })
             .collect();
         // Exact derivatives by hyper-duals, one FK per pair (a, b).
         let duals: Vec<Vec<Vec<Transform<HyperDual64>>>> = (0..n)
-            .map(|a| (0..n).map(|b| model.forward_kinematics(&hyper(&q, a, b)).unwrap()).collect())
+            .map(|a| {
+                (0..n)
+                    .map(|b| model.forward_kinematics(&hyper(&q, a, b)).unwrap())
+                    .collect()
+            })
             .collect();
         for link in 0..model.num_links() {
             let p = Point3::from(rng.vec3() * 0.3);
@@ -164,8 +226,12 @@ fn check_model(model: &Model, count: usize, seed: u64) {
             model.frame_jacobian(&ws, link, &mut frame).unwrap();
             model.point_jacobian(&ws, link, &p, &mut pj).unwrap();
             model.direction_jacobian(&ws, link, &d, &mut dj).unwrap();
-            model.point_hessian_contraction(&ws, link, &p, &lambda, &mut ph).unwrap();
-            model.direction_hessian_contraction(&ws, link, &d, &lambda, &mut dh).unwrap();
+            model
+                .point_hessian_contraction(&ws, link, &p, &lambda, &mut ph)
+                .unwrap();
+            model
+                .direction_hessian_contraction(&ws, link, &d, &lambda, &mut dh)
+                .unwrap();
             let r = poses[link].rotation;
             for a in 0..n {
                 let (fp, fm) = (&plus_minus[a].0[link], &plus_minus[a].1[link]);
@@ -176,9 +242,19 @@ fn check_model(model: &Model, count: usize, seed: u64) {
                 let dx = (fp.transform_point(&p) - fm.transform_point(&p)) / (2.0 * h);
                 let dd = (fp.rotation * d - fm.rotation * d) / (2.0 * h);
                 let tol = 1e-7;
-                let ctx = format!("{} link {} var {a}", model.source(), model.links()[link].name);
-                assert!((frame.fixed_view::<3, 1>(0, a) - omega).amax() < tol, "omega {ctx}");
-                assert!((frame.fixed_view::<3, 1>(3, a) - dt).amax() < tol, "v {ctx}");
+                let ctx = format!(
+                    "{} link {} var {a}",
+                    model.source(),
+                    model.links()[link].name
+                );
+                assert!(
+                    (frame.fixed_view::<3, 1>(0, a) - omega).amax() < tol,
+                    "omega {ctx}"
+                );
+                assert!(
+                    (frame.fixed_view::<3, 1>(3, a) - dt).amax() < tol,
+                    "v {ctx}"
+                );
                 assert!((pj.column(a) - dx).amax() < tol, "point {ctx}");
                 assert!((dj.column(a) - dd).amax() < tol, "dir {ctx}");
                 // Exact first derivatives.
@@ -187,7 +263,10 @@ fn check_model(model: &Model, count: usize, seed: u64) {
                 let dxe = Vector3::new(x.x.eps1, x.y.eps1, x.z.eps1);
                 assert!((pj.column(a) - dxe).amax() < 1e-12, "point exact {ctx}");
                 let dte = t.translation.map(|v| v.eps1);
-                assert!((frame.fixed_view::<3, 1>(3, a) - dte).amax() < 1e-12, "v exact {ctx}");
+                assert!(
+                    (frame.fixed_view::<3, 1>(3, a) - dte).amax() < 1e-12,
+                    "v exact {ctx}"
+                );
                 let dre = t.rotation.map(|v| v.eps1);
                 assert!(
                     (frame.fixed_view::<3, 1>(0, a) - vee(&(dre * r.transpose()))).amax() < 1e-12,
@@ -208,10 +287,16 @@ fn check_model(model: &Model, count: usize, seed: u64) {
                     let t = &duals[a][b][link];
                     let x = t.transform_point(&lift_point(&p));
                     let hx = Vector3::new(x.x.eps1eps2, x.y.eps1eps2, x.z.eps1eps2);
-                    assert!((ph[(a, b)] - lambda.dot(&hx)).abs() < 1e-10, "point hess {ctx} {b}");
+                    assert!(
+                        (ph[(a, b)] - lambda.dot(&hx)).abs() < 1e-10,
+                        "point hess {ctx} {b}"
+                    );
                     let dl = t.rotation * d.map(HyperDual64::from_re);
                     let hd = dl.map(|v| v.eps1eps2);
-                    assert!((dh[(a, b)] - lambda.dot(&hd)).abs() < 1e-10, "dir hess {ctx} {b}");
+                    assert!(
+                        (dh[(a, b)] - lambda.dot(&hd)).abs() < 1e-10,
+                        "dir hess {ctx} {b}"
+                    );
                     let fd = lambda.dot(&((pj_plus.column(b) - pj_minus.column(b)) / (2.0 * h)));
                     assert!((ph[(a, b)] - fd).abs() < 1e-7, "point hess fd {ctx} {b}");
                 }
@@ -248,9 +333,10 @@ fn jacobian_buffers_of_the_wrong_size_are_errors() {
     let err = m.frame_jacobian(&ws, 3, &mut bad).unwrap_err();
     assert!(err.to_string().contains("6x14"), "{err}");
     let mut bad = DMatrix::zeros(14, 13);
-    assert!(m
-        .point_hessian_contraction(&ws, 3, &Point3::origin(), &Vector3::x(), &mut bad)
-        .is_err());
+    assert!(
+        m.point_hessian_contraction(&ws, 3, &Point3::origin(), &Vector3::x(), &mut bad)
+            .is_err()
+    );
 }
 
 #[test]
@@ -261,7 +347,10 @@ fn chain_joints_expose_axes_origins_and_multipliers() {
     m.update(&mut ws, &q).unwrap();
     let g = m.link_id("g").unwrap();
     let chain: Vec<_> = m.chain_joints(&ws, g).collect();
-    let names: Vec<&str> = chain.iter().map(|c| m.joints()[c.joint].name.as_str()).collect();
+    let names: Vec<&str> = chain
+        .iter()
+        .map(|c| m.joints()[c.joint].name.as_str())
+        .collect();
     assert_eq!(names, ["j_a", "j_b", "j_d", "j_e", "j_f", "j_g"]);
     assert_eq!(chain[2].multiplier, -1.7);
     assert_eq!(chain[2].variable, chain[0].variable);

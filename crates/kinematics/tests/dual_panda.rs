@@ -2,8 +2,8 @@
 //! published Panda kinematics and the claims of `shared/spec/scenes.md`.
 
 use approx::assert_relative_eq;
-use mott_geometry::{polytope_distance, Polytope};
-use mott_kinematics::{load_urdf, JointKind, Model, Transform};
+use mott_geometry::{Polytope, polytope_distance};
+use mott_kinematics::{JointKind, Model, Transform, load_urdf};
 use nalgebra::{Matrix3, Vector3};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/dual_panda.urdf");
@@ -37,7 +37,11 @@ fn variables_are_the_fourteen_arm_joints_in_order() {
     }
     assert_eq!(m.variable_names(), expected);
     assert_eq!(m.roots(), vec![m.link_id("world").unwrap()]);
-    assert!(m.joints().iter().all(|j| j.kind == JointKind::Revolute || j.kind == JointKind::Fixed));
+    assert!(
+        m.joints()
+            .iter()
+            .all(|j| j.kind == JointKind::Revolute || j.kind == JointKind::Fixed)
+    );
 }
 
 #[test]
@@ -48,7 +52,11 @@ fn flange_at_zero_is_the_published_one_for_both_arms() {
         let base = pose(&m, &q, &format!("{arm}_link0"));
         let flange = pose(&m, &q, &format!("{arm}_link8"));
         let rel = base.inverse().compose(&flange);
-        assert_relative_eq!(rel.translation, Vector3::new(0.088, 0.0, 0.926), epsilon = 1e-12);
+        assert_relative_eq!(
+            rel.translation,
+            Vector3::new(0.088, 0.0, 0.926),
+            epsilon = 1e-12
+        );
         assert_relative_eq!(
             rel.rotation,
             Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
@@ -69,7 +77,9 @@ fn flange_at_zero_is_the_published_one_for_both_arms() {
 #[test]
 fn limits_are_the_published_ones() {
     let m = model();
-    let lower = [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973];
+    let lower = [
+        -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+    ];
     let upper = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
     let velocity = [2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100];
     let (lo, up, vel) = (m.lower_limits(), m.upper_limits(), m.velocity_limits());
@@ -132,7 +142,11 @@ fn hand_positions_of_the_dual_arm_scene() {
     for (q, link, p) in cases {
         let t = pose(&m, q, link);
         let err = (t.translation - Vector3::from(p)).amax();
-        assert!(err < 1e-4, "{link}: {:?} vs {p:?} (error {err:.2e})", t.translation);
+        assert!(
+            err < 1e-4,
+            "{link}: {:?} vs {p:?} (error {err:.2e})",
+            t.translation
+        );
     }
 }
 
@@ -161,7 +175,11 @@ fn box_clearance_of_the_dual_arm_scene() {
             }
             for arm in ["left", "right"] {
                 let (p, x) = body(arm, a);
-                min = min.min(polytope_distance(&p, &x, &obstacle, &obstacle_pose).unwrap().phi);
+                min = min.min(
+                    polytope_distance(&p, &x, &obstacle, &obstacle_pose)
+                        .unwrap()
+                        .phi,
+                );
                 pairs += 1;
             }
         }

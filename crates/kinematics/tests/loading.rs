@@ -23,8 +23,18 @@ fn write(path: &Path, text: &str) {
 fn cube_stl() -> String {
     let v = |i: usize| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64];
     let tris = [
-        [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-        [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
     ];
     let mut s = String::from("solid cube\n");
     for t in tris {
@@ -76,7 +86,9 @@ fn joint_kinds_limits_and_mimic() {
     assert_eq!((d.variable, d.multiplier, d.offset), (0, -2.0, 0.5));
     // The axis is normalized; the mimic turns by -2 * 0.3 + 0.5 = -0.1 about x.
     let poses = m.forward_kinematics(&[0.3, 0.0, 0.0]).unwrap();
-    let rel = poses[m.link_id("c").unwrap()].inverse().compose(&poses[m.link_id("d").unwrap()]);
+    let rel = poses[m.link_id("c").unwrap()]
+        .inverse()
+        .compose(&poses[m.link_id("d").unwrap()]);
     assert!((rel.rpy()[0] + 0.1).abs() < 1e-12);
     assert!((poses[m.link_id("a").unwrap()].rpy()[2] - 0.3).abs() < 1e-12);
 }
@@ -95,15 +107,28 @@ fn primitive_collision_shapes() {
     assert_eq!(c.len(), 3);
     assert_eq!(c[0].name.as_deref(), Some("b"));
     assert_eq!(c[0].origin.translation, Vector3::new(1.0, 2.0, 3.0));
-    assert!(matches!(c[0].shape, Shape::Box { half_extents } if (half_extents - Vector3::new(0.1, 0.2, 0.3)).norm() < 1e-15));
+    assert!(
+        matches!(c[0].shape, Shape::Box { half_extents } if (half_extents - Vector3::new(0.1, 0.2, 0.3)).norm() < 1e-15)
+    );
     assert_eq!(c[1].shape, Shape::Sphere { radius: 0.1 });
-    assert_eq!(c[2].shape, Shape::Cylinder { radius: 0.1, length: 0.5 });
+    assert_eq!(
+        c[2].shape,
+        Shape::Cylinder {
+            radius: 0.1,
+            length: 0.5
+        }
+    );
     // Polytopes: exact box, outer approximations of the round shapes.
     let p = m.link_polytopes(0).unwrap();
     assert_eq!(p[0].num_facets(), 6);
     assert!(p[0].contains(&nalgebra::Point3::new(1.0, 2.0, 3.0), 0.0));
     for s in &p[1..] {
-        for dir in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, 1.0, 1.0).normalize()] {
+        for dir in [
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            Vector3::new(1.0, 1.0, 1.0).normalize(),
+        ] {
             assert!(s.support(&dir).1 >= 0.1 - 1e-12);
         }
     }
@@ -126,20 +151,35 @@ fn meshes_relative_package_and_file_uris() {
     let urdf = root.join("robot/r.urdf");
     write(&urdf, &text);
     // Without the package path the package:// mesh is missing.
-    let err = UrdfLoader::new().use_env(false).load_file(&urdf).unwrap_err();
+    let err = UrdfLoader::new()
+        .use_env(false)
+        .load_file(&urdf)
+        .unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KinematicsError::MissingMesh { .. }), "{msg}");
-    assert!(msg.contains("r.urdf") && msg.contains("`base`") && msg.contains("package://mypkg"), "{msg}");
+    assert!(
+        msg.contains("r.urdf") && msg.contains("`base`") && msg.contains("package://mypkg"),
+        "{msg}"
+    );
     // With it (the directory holding the package, or the package itself).
     for dir in [root.join("pkgs"), root.join("pkgs/mypkg")] {
-        let m = UrdfLoader::new().use_env(false).package_path(&dir).load_file(&urdf).unwrap();
+        let m = UrdfLoader::new()
+            .use_env(false)
+            .package_path(&dir)
+            .load_file(&urdf)
+            .unwrap();
         let c = &m.links()[0].collisions;
         assert_eq!(c.len(), 3);
         match (&c[0].shape, &c[1].shape, &c[2].shape) {
             (
                 Shape::ConvexMesh { vertices: cube, .. },
-                Shape::ConvexMesh { vertices: tet, path },
-                Shape::ConvexMesh { vertices: cube2, .. },
+                Shape::ConvexMesh {
+                    vertices: tet,
+                    path,
+                },
+                Shape::ConvexMesh {
+                    vertices: cube2, ..
+                },
             ) => {
                 assert_eq!(cube.len(), 8);
                 assert!(cube.iter().any(|p| p.x == 2.0), "scale applied");
@@ -154,7 +194,11 @@ fn meshes_relative_package_and_file_uris() {
         assert_eq!(polys[1].num_facets(), 4);
     }
     // Without meshes the file loads and the mesh elements are dropped.
-    let m = UrdfLoader::new().use_env(false).load_meshes(false).load_file(&urdf).unwrap();
+    let m = UrdfLoader::new()
+        .use_env(false)
+        .load_meshes(false)
+        .load_file(&urdf)
+        .unwrap();
     assert!(m.links()[0].collisions.is_empty());
     std::fs::remove_dir_all(&root).unwrap();
 }
@@ -163,24 +207,38 @@ fn meshes_relative_package_and_file_uris() {
 fn bad_mesh_files_are_errors() {
     let root = temp_dir("badmesh");
     write(&root.join("m.dae"), "<COLLADA/>");
-    write(&root.join("flat.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    for (file, needle) in [("m.dae", "unsupported mesh format"), ("flat.obj", "3 distinct vertices")] {
+    write(
+        &root.join("flat.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    for (file, needle) in [
+        ("m.dae", "unsupported mesh format"),
+        ("flat.obj", "3 distinct vertices"),
+    ] {
         let text = robot(&format!(
             r#"<link name="base"><collision><geometry><mesh filename="{file}"/></geometry></collision></link>"#
         ));
         let urdf = root.join("r.urdf");
         write(&urdf, &text);
-        let err = UrdfLoader::new().use_env(false).load_file(&urdf).unwrap_err();
+        let err = UrdfLoader::new()
+            .use_env(false)
+            .load_file(&urdf)
+            .unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, KinematicsError::BadMesh { .. }), "{msg}");
-        assert!(msg.contains(needle) && msg.contains("`base`") && msg.contains("r.urdf"), "{msg}");
+        assert!(
+            msg.contains(needle) && msg.contains("`base`") && msg.contains("r.urdf"),
+            "{msg}"
+        );
     }
     std::fs::remove_dir_all(&root).unwrap();
 }
 
 #[test]
 fn missing_file() {
-    let err = UrdfLoader::new().load_file("/nonexistent/robot.urdf").unwrap_err();
+    let err = UrdfLoader::new()
+        .load_file("/nonexistent/robot.urdf")
+        .unwrap_err();
     assert!(matches!(err, KinematicsError::Io { .. }));
     assert!(err.to_string().contains("/nonexistent/robot.urdf"), "{err}");
 }
@@ -193,10 +251,15 @@ fn malformed_xml_reports_what_urdf_rs_says() {
     let err = UrdfLoader::new().load_file(&urdf).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KinematicsError::Xml { .. }), "{msg}");
-    assert!(msg.starts_with("malformed URDF") && msg.contains("broken.urdf"), "{msg}");
+    assert!(
+        msg.starts_with("malformed URDF") && msg.contains("broken.urdf"),
+        "{msg}"
+    );
     // Not a URDF at all: a joint without a child.
-    let err = load(&robot(r#"<link name="a"/><joint name="j" type="fixed"><parent link="a"/></joint>"#))
-        .unwrap_err();
+    let err = load(&robot(
+        r#"<link name="a"/><joint name="j" type="fixed"><parent link="a"/></joint>"#,
+    ))
+    .unwrap_err();
     assert!(matches!(err, KinematicsError::Xml { .. }), "{err}");
     std::fs::remove_dir_all(&root).unwrap();
 }
@@ -209,18 +272,29 @@ fn floating_and_planar_joints_are_not_supported() {
         ));
         let err = load(&text).unwrap_err();
         let msg = err.to_string();
-        assert!(matches!(err, KinematicsError::UnsupportedJoint { .. }), "{msg}");
-        assert!(msg.contains("`free`") && msg.contains(kind) && msg.contains("not supported"), "{msg}");
+        assert!(
+            matches!(err, KinematicsError::UnsupportedJoint { .. }),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("`free`") && msg.contains(kind) && msg.contains("not supported"),
+            "{msg}"
+        );
     }
 }
 
 #[test]
 fn joint_naming_a_missing_link() {
-    let text = robot(r#"<link name="base"/><joint name="j" type="fixed"><parent link="base"/><child link="ghost"/></joint>"#);
+    let text = robot(
+        r#"<link name="base"/><joint name="j" type="fixed"><parent link="base"/><child link="ghost"/></joint>"#,
+    );
     let err = load(&text).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KinematicsError::MissingLink { .. }), "{msg}");
-    assert!(msg.contains("`j`") && msg.contains("`ghost`") && msg.contains("child"), "{msg}");
+    assert!(
+        msg.contains("`j`") && msg.contains("`ghost`") && msg.contains("child"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -233,14 +307,20 @@ fn cycles() {
     let err = load(&text).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KinematicsError::Cycle { .. }), "{msg}");
-    assert!(msg.contains("cycle") && (msg.contains("`a`") || msg.contains("`b`")), "{msg}");
+    assert!(
+        msg.contains("cycle") && (msg.contains("`a`") || msg.contains("`b`")),
+        "{msg}"
+    );
     // A cycle through every link: no root at all.
     let text = robot(
         r#"<link name="a"/><link name="b"/>
         <joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
         <joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint>"#,
     );
-    assert!(matches!(load(&text).unwrap_err(), KinematicsError::Cycle { .. }));
+    assert!(matches!(
+        load(&text).unwrap_err(),
+        KinematicsError::Cycle { .. }
+    ));
 }
 
 #[test]
@@ -248,7 +328,10 @@ fn two_roots_where_one_is_expected() {
     let err = load(&robot(TWO_LINKS)).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KinematicsError::RootCount { .. }), "{msg}");
-    assert!(msg.contains("expected one root link, found 2: base, tip"), "{msg}");
+    assert!(
+        msg.contains("expected one root link, found 2: base, tip"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -260,7 +343,10 @@ fn two_parents_duplicates_bad_mimic_bad_axis_bad_limits_bad_shapes() {
             <joint name="j2" type="fixed"><parent link="b"/><child link="c"/></joint>"#,
             "link `c` is the child of two joints, `j1` and `j2`",
         ),
-        (r#"<link name="a"/><link name="a"/>"#, "two links are named `a`"),
+        (
+            r#"<link name="a"/><link name="a"/>"#,
+            "two links are named `a`",
+        ),
         (
             r#"<link name="a"/><link name="b"/><link name="c"/>
             <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
