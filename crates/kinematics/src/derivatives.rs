@@ -47,7 +47,7 @@ use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Point3, Vector3};
 
 use crate::Transform;
 use crate::error::{KinematicsError, Result};
-use crate::model::{JointId, JointKind, LinkId, Model};
+use crate::model::{AxisClass, JointId, JointKind, LinkId, Model};
 
 /// Preallocated results of [`Model::update`]: link poses, joint axes and
 /// origins at one `q`. Make one per model (and per thread).
@@ -135,9 +135,16 @@ impl Model {
             origins,
         } = ws;
         let joints = &self.joints;
+        let classes = &self.axis_class;
         self.fk_core(q, poses, |j, frame| {
+            if joints[j].drive.is_none() {
+                return;
+            }
             origins[j] = frame.translation;
-            axes[j] = frame.rotation * joints[j].axis;
+            axes[j] = match classes[j] {
+                AxisClass::Canonical(i, sign) => frame.rotation.column(i) * sign,
+                AxisClass::General => frame.rotation * joints[j].axis,
+            };
         });
         Ok(())
     }
@@ -175,26 +182,27 @@ impl Model {
         if out.ncols() != n {
             return Err(shape_error("frame Jacobian", (6, n), (6, out.ncols())));
         }
-        out.fill(0.0);
+        // Column-major 6 x n: column v is data[6 v .. 6 v + 6].
+        let data = out.as_mut_slice();
+        data.fill(0.0);
         let p = ws.poses[link].translation;
         for &j in self.chain(link) {
             let joint = &self.joints[j];
             let Some(d) = joint.drive else { continue };
-            let w = ws.axes[j];
-            let m = d.multiplier;
-            let mut col = out.column_mut(d.variable);
+            let w = ws.axes[j] * d.multiplier;
+            let col = &mut data[6 * d.variable..6 * d.variable + 6];
             if joint.kind == JointKind::Prismatic {
-                col[3] += m * w.x;
-                col[4] += m * w.y;
-                col[5] += m * w.z;
+                col[3] += w.x;
+                col[4] += w.y;
+                col[5] += w.z;
             } else {
                 let v = w.cross(&(p - ws.origins[j]));
-                col[0] += m * w.x;
-                col[1] += m * w.y;
-                col[2] += m * w.z;
-                col[3] += m * v.x;
-                col[4] += m * v.y;
-                col[5] += m * v.z;
+                col[0] += w.x;
+                col[1] += w.y;
+                col[2] += w.z;
+                col[3] += v.x;
+                col[4] += v.y;
+                col[5] += v.z;
             }
         }
         Ok(())
@@ -250,13 +258,16 @@ impl Model {
         if out.ncols() != n {
             return Err(shape_error("point Jacobian", (3, n), (3, out.ncols())));
         }
-        out.fill(0.0);
+        let data = out.as_mut_slice();
+        data.fill(0.0);
         for &j in self.chain(link) {
             let joint = &self.joints[j];
             let Some(d) = joint.drive else { continue };
-            let c = column(joint.kind, &ws.axes[j], &ws.origins[j]);
-            let mut col = out.column_mut(d.variable);
-            col += c * d.multiplier;
+            let c = column(joint.kind, &ws.axes[j], &ws.origins[j]) * d.multiplier;
+            let col = &mut data[3 * d.variable..3 * d.variable + 3];
+            col[0] += c.x;
+            col[1] += c.y;
+            col[2] += c.z;
         }
         Ok(())
     }
@@ -314,7 +325,7 @@ impl Model {
         if out.nrows() != n || out.ncols() != n {
             return Err(shape_error("Hessian contraction", (n, n), out.shape()));
         }
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let chain = self.chain(link);
         for (ik, &k) in chain.iter().enumerate() {
             let jk = &self.joints[k];

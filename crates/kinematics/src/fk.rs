@@ -34,19 +34,19 @@ fn rotate_by<T: RealField + Copy>(
         AxisClass::Canonical(i, sign) => {
             let (s, c) = theta.sin_cos();
             let s = if sign < 0.0 { -s } else { s };
-            // Columns (a, b) rotated in their plane: R e_a -> c a + s b, R e_b -> -s a + c b,
-            // with (a, b) = (y, z), (z, x), (x, y) for the axes x, y, z.
-            let (a, b) = match i {
-                0 => (1, 2),
-                1 => (2, 0),
-                _ => (0, 1),
-            };
-            let ca = r.column(a).into_owned();
-            let cb = r.column(b).into_owned();
-            let mut out = *r;
-            out.set_column(a, &(ca * c + cb * s));
-            out.set_column(b, &(cb * c - ca * s));
-            out
+            // Rotating about e_i mixes the other two columns (a, b) in their
+            // plane: R e_a -> c a + s b, R e_b -> -s a + c b, with (a, b) =
+            // (y, z), (z, x), (x, y) for the axes x, y, z. Each arm builds the
+            // whole matrix (no copy-then-overwrite: that stalls on store
+            // forwarding).
+            let c0 = r.column(0).into_owned();
+            let c1 = r.column(1).into_owned();
+            let c2 = r.column(2).into_owned();
+            match i {
+                0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
+                1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
+                _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
+            }
         }
         AxisClass::General => {
             let ax = axis.map(nalgebra::convert::<f64, T>);
@@ -66,17 +66,26 @@ impl Model {
         poses: &mut [Transform<T>],
         mut on_joint: impl FnMut(JointId, &Transform<T>),
     ) {
+        // The pose of the previous link, kept in a local: in a chain the
+        // parent is usually the previous link, and reading it back from
+        // `poses` right after writing it stalls on store forwarding.
+        let mut last = Transform::identity();
         for l in 0..self.links.len() {
             let link = &self.links[l];
             let Some(ji) = link.parent_joint else {
-                poses[l] = link.root_pose.lift();
+                last = link.root_pose.lift();
+                poses[l] = last;
                 continue;
             };
             let joint = &self.joints[ji];
-            let parent = poses[joint.parent];
+            let parent = if joint.parent + 1 == l {
+                last
+            } else {
+                poses[joint.parent]
+            };
             let frame = parent.compose(&joint.origin.lift());
             on_joint(ji, &frame);
-            poses[l] = match joint.drive {
+            last = match joint.drive {
                 None => frame,
                 Some(d) => {
                     let theta = q[d.variable] * nalgebra::convert::<f64, T>(d.multiplier)
@@ -100,6 +109,7 @@ impl Model {
                     }
                 }
             };
+            poses[l] = last;
         }
     }
 
