@@ -37,12 +37,18 @@ fn solve_spd(h: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
     for i in 0..3 {
         d[(i, i)] += bump;
     }
-    d.cholesky().map(|ch| ch.solve(r)).or_else(|| h.lu().solve(r))
+    d.cholesky()
+        .map(|ch| ch.solve(r))
+        .or_else(|| h.lu().solve(r))
 }
 
 /// Minimizes `f0` over `{g <= 0}` by the barrier method from `x0` (`g(x0) < 0`).
 /// Returns the minimizer and the final `t`.
-pub(crate) fn barrier_minimize<B, F>(body: &B, f0: F, x0: Vector3<f64>) -> Result<(Vector3<f64>, f64)>
+pub(crate) fn barrier_minimize<B, F>(
+    body: &B,
+    f0: F,
+    x0: Vector3<f64>,
+) -> Result<(Vector3<f64>, f64)>
 where
     B: SmoothConvex + ?Sized,
     F: Fn(&Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>),
@@ -59,17 +65,25 @@ where
     let t_final = 1e11 / size;
     let phi = |x: &Vector3<f64>, t: f64| -> f64 {
         let g = body.value(x);
-        if g >= 0.0 { f64::INFINITY } else { t * f0(x).0 - (-g).ln() }
+        if g >= 0.0 {
+            f64::INFINITY
+        } else {
+            t * f0(x).0 - (-g).ln()
+        }
     };
     loop {
-        for _ in 0..100 {
+        for _ in 0..300 {
             let (g, dg, hg) = body.evaluate(&x);
             let (_, df, hf) = f0(&x);
             let grad = df * t - dg / g;
             let hess = hf * t + dg * dg.transpose() / (g * g) - hg / g;
-            let Some(dx) = solve_spd(&hess, &(-grad)) else {
+            let Some(mut dx) = solve_spd(&hess, &(-grad)) else {
                 break;
             };
+            // a (near) singular Hessian, e.g. at the apex of a gauge: cap the step
+            if dx.norm() > 0.5 * size {
+                dx *= 0.5 * size / dx.norm();
+            }
             let dec = -grad.dot(&dx);
             if !(dec.is_finite()) || dec * 0.5 < CENTER_TOL {
                 break;
@@ -115,11 +129,30 @@ pub fn support_from<B: SmoothConvex + ?Sized>(
     if let Some(x) = kkt_support(body, n, start) {
         return Ok((x, n.dot(&x)));
     }
-    support_barrier(body, n)
+    let u = n / n.norm().max(1e-300);
+    let c = body.interior_point().coords;
+    let ray = surface_toward(body, &(c + u * (2.0 * body.size())));
+    for s in [None, Some(ray)] {
+        if let Some(x) = kkt_support(body, n, s) {
+            return Ok((x, n.dot(&x)));
+        }
+    }
+    // last resort: the barrier method, then a verified KKT polish
+    let (xb, _) = support_barrier(body, n)?;
+    match kkt_support(body, n, Some(xb)) {
+        Some(x) => Ok((x, n.dot(&x))),
+        None => Err(GeometryError::NoConvergence {
+            solver: "support point",
+            reason: format!("no KKT point verified for direction {:?}", [n.x, n.y, n.z]),
+        }),
+    }
 }
 
 /// [`support_from`] without a warm start.
-pub fn support<B: SmoothConvex + ?Sized>(body: &B, n: &Vector3<f64>) -> Result<(Vector3<f64>, f64)> {
+pub fn support<B: SmoothConvex + ?Sized>(
+    body: &B,
+    n: &Vector3<f64>,
+) -> Result<(Vector3<f64>, f64)> {
     support_from(body, n, None)
 }
 
@@ -158,7 +191,11 @@ pub(crate) fn surface_toward<B: SmoothConvex + ?Sized>(body: &B, p: &Vector3<f64
     c + (p - c) * s
 }
 
-fn kkt_support<B: SmoothConvex + ?Sized>(body: &B, n: &Vector3<f64>, start: Option<Vector3<f64>>) -> Option<Vector3<f64>> {
+fn kkt_support<B: SmoothConvex + ?Sized>(
+    body: &B,
+    n: &Vector3<f64>,
+    start: Option<Vector3<f64>>,
+) -> Option<Vector3<f64>> {
     let size = body.size().max(1e-300);
     let nn = n.norm();
     if !(nn > 0.0) {
@@ -219,9 +256,17 @@ fn kkt_support<B: SmoothConvex + ?Sized>(body: &B, n: &Vector3<f64>, start: Opti
 }
 
 /// The support point by the barrier method alone (slow, certain).
-pub fn support_barrier<B: SmoothConvex + ?Sized>(body: &B, n: &Vector3<f64>) -> Result<(Vector3<f64>, f64)> {
+pub fn support_barrier<B: SmoothConvex + ?Sized>(
+    body: &B,
+    n: &Vector3<f64>,
+) -> Result<(Vector3<f64>, f64)> {
     let nn = *n;
-    let (mut x, _) = barrier_minimize(body, |x| (-nn.dot(x), -nn, Matrix3::zeros()), body.interior_point().coords)?;
+    // start between the interior point and the surface (off a gauge's apex)
+    let c = body.interior_point().coords;
+    let u = nn / nn.norm().max(1e-300);
+    let x0 = (c + surface_toward(body, &body.support_hint(&u).coords)) * 0.5;
+    let x0 = if body.value(&x0) < 0.0 { x0 } else { c };
+    let (mut x, _) = barrier_minimize(body, |x| (-nn.dot(x), -nn, Matrix3::zeros()), x0)?;
     // KKT polish: grad g(x) = lambda n, g(x) = 0
     let (g0, dg0, _) = body.evaluate(&x);
     let mut lam = dg0.dot(&nn) / nn.norm_squared().max(1e-300);
@@ -261,7 +306,10 @@ pub fn support_barrier<B: SmoothConvex + ?Sized>(body: &B, n: &Vector3<f64>) -> 
 
 /// The point of `body` nearest to `v` and its distance (`0` and `v` itself
 /// when `v` is inside).
-pub fn project<B: SmoothConvex + ?Sized>(body: &B, v: &Vector3<f64>) -> Result<(Vector3<f64>, f64)> {
+pub fn project<B: SmoothConvex + ?Sized>(
+    body: &B,
+    v: &Vector3<f64>,
+) -> Result<(Vector3<f64>, f64)> {
     if body.value(v) <= 0.0 {
         return Ok((*v, 0.0));
     }
@@ -287,7 +335,8 @@ pub fn project<B: SmoothConvex + ?Sized>(body: &B, v: &Vector3<f64>) -> Result<(
         let (g, dg, hg) = body.evaluate(&x);
         let r = x - vv + dg * mu;
         let mut m = Matrix4::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() + hg * mu));
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() + hg * mu));
         for i in 0..3 {
             m[(i, 3)] = dg[i];
             m[(3, i)] = dg[i];

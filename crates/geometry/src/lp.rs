@@ -6,7 +6,9 @@
 
 use crate::error::{GeometryError, Result};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 
 /// The solution of an LP.
 #[derive(Debug, Clone)]
@@ -67,10 +69,11 @@ pub fn solve_lp(
             what: what.into(),
             status: format!("settings: {e:?}"),
         })?;
-    let mut solver = DefaultSolver::new(&p, c, &a, &b, &cones, settings).map_err(|e| GeometryError::Lp {
-        what: what.into(),
-        status: format!("setup: {e:?}"),
-    })?;
+    let mut solver =
+        DefaultSolver::new(&p, c, &a, &b, &cones, settings).map_err(|e| GeometryError::Lp {
+            what: what.into(),
+            status: format!("setup: {e:?}"),
+        })?;
     solver.solve();
     let s = &solver.solution;
     match s.status {

@@ -58,21 +58,30 @@ struct Side<'a, B: ?Sized> {
 
 impl<B: SmoothConvex + ?Sized> Side<'_, B> {
     /// World support point, value and `d x / d n` (world).
-    fn support(&self, n: &Vector3<f64>, warm: Option<Vector3<f64>>) -> Result<(Vector3<f64>, f64, Matrix3<f64>)> {
+    fn support(
+        &self,
+        n: &Vector3<f64>,
+        warm: Option<Vector3<f64>>,
+    ) -> Result<(Vector3<f64>, f64, Matrix3<f64>)> {
         let m = self.pose.inverse_transform_vector(n);
         let warm = warm.map(|w| self.pose.inverse_transform_point(&Point3::from(w)).coords);
         let (s, _) = barrier::support_from(self.body, &m, warm)?;
         let x = self.pose.transform_point(&Point3::from(s)).coords;
-        // sensitivity: ds = lam (H^-1 - H^-1 m m^T H^-1 / m^T H^-1 m) dm
+        // sensitivity of the support point: grad g(s) = lam m, g(s) = 0, so
+        // H ds - m dlam = lam dm and grad g . ds = 0 (a bordered system,
+        // well posed even where H is singular along a gauge's rays)
         let (_, dg, h) = self.body.evaluate(&s);
-        let lam = dg.norm() / m.norm().max(1e-300);
+        let mn = m.norm().max(1e-300);
+        let lam = dg.norm() / mn;
+        let mut k = nalgebra::Matrix4::zeros();
+        k.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
+        for i in 0..3 {
+            k[(i, 3)] = -m[i];
+            k[(3, i)] = dg[i];
+        }
         let mut dm = Matrix3::zeros();
-        if let Some(hi) = h.try_inverse() {
-            let him = hi * m;
-            let den = m.dot(&him);
-            if den > 0.0 {
-                dm = (hi - him * him.transpose() / den) * lam;
-            }
+        if let Some(ki) = k.try_inverse() {
+            dm = ki.fixed_view::<3, 3>(0, 0) * lam;
         }
         let r = self.pose.rotation_matrix();
         Ok((x, n.dot(&x), r * dm * r.transpose()))
@@ -106,9 +115,18 @@ where
     A: SmoothConvex + ?Sized,
     B: SmoothConvex + ?Sized,
 {
-    let si = Side { body: body_i, pose: pose_i };
-    let sj = Side { body: body_j, pose: pose_j };
-    let eval_w = |n: &Vector3<f64>, wi: Option<Vector3<f64>>, wj: Option<Vector3<f64>>| -> Result<(f64, Vector3<f64>, Vector3<f64>, Matrix3<f64>)> {
+    let si = Side {
+        body: body_i,
+        pose: pose_i,
+    };
+    let sj = Side {
+        body: body_j,
+        pose: pose_j,
+    };
+    let eval_w = |n: &Vector3<f64>,
+                  wi: Option<Vector3<f64>>,
+                  wj: Option<Vector3<f64>>|
+     -> Result<(f64, Vector3<f64>, Vector3<f64>, Matrix3<f64>)> {
         let (xi, hi, mi) = si.support(n, wi)?;
         let (xj, hj, mj) = sj.support(&(-n), wj)?;
         Ok((-hi - hj, xi, xj, mi + mj))
@@ -146,7 +164,11 @@ where
             let p = Matrix3::identity() - n * n.transpose();
             let hr = p * (-m) * p - p * d.dot(&n);
             // solve in a tangent basis
-            let e1 = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            let e1 = if n.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
             let e1 = (e1 - n * e1.dot(&n)).normalize();
             let e2 = n.cross(&e1);
             let h2 = nalgebra::Matrix2::new(

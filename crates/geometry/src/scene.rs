@@ -71,7 +71,8 @@ pub struct StaticScene {
 impl StaticScene {
     /// Parses a scene from JSON text.
     pub fn from_json(text: &str) -> Result<StaticScene> {
-        let raw: RawScene = serde_json::from_str(text).map_err(|e| GeometryError::Scene(format!("parse error: {e}")))?;
+        let raw: RawScene = serde_json::from_str(text)
+            .map_err(|e| GeometryError::Scene(format!("parse error: {e}")))?;
         if raw.kind != "static" {
             return Err(GeometryError::Scene(format!(
                 "\"kind\" is \"{}\", expected \"static\"",
@@ -109,7 +110,11 @@ impl StaticScene {
             };
             pairs.push([conv(bi, "i")?, conv(bj, "j")?]);
         }
-        let rho = if raw.rho.is_empty() { (1..=9).collect() } else { raw.rho };
+        let rho = if raw.rho.is_empty() {
+            (1..=9).collect()
+        } else {
+            raw.rho
+        };
         Ok(StaticScene { pairs, rho })
     }
 

@@ -74,7 +74,9 @@ use crate::polytope::Polytope;
 use nalgebra::{Matrix3, Point3, Vector3};
 
 /// Which smooth inner approximation of a polytope.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 pub enum Smoothing {
     /// The paper's `sum (2 y / ybar + 1)^(2 rho) <= 1`.
     #[default]
@@ -83,7 +85,7 @@ pub enum Smoothing {
     OneSided,
 }
 
-/// The one-sided smoothing's exponent is this times `rho`.
+/// The one-sided smoothing's exponent is this times `rho`, plus 2.
 pub const ONE_SIDED_EXPONENT_PER_RHO: u32 = 6;
 
 impl Smoothing {
@@ -99,7 +101,7 @@ impl Smoothing {
     pub fn exponent(self, rho: u32) -> u32 {
         match self {
             Smoothing::Paper => 2 * rho,
-            Smoothing::OneSided => ONE_SIDED_EXPONENT_PER_RHO * rho,
+            Smoothing::OneSided => ONE_SIDED_EXPONENT_PER_RHO * rho + 2,
         }
     }
 }
@@ -111,7 +113,14 @@ pub fn ybar(poly: &Polytope) -> Result<Vec<f64>> {
     let h = poly.offsets().to_vec();
     let mut out = Vec::with_capacity(g.len());
     for (k, a) in poly.normals().iter().enumerate() {
-        let lp = solve_lp(&[a.x, a.y, a.z], &g, &h, &[], &[], &format!("ybar of facet {k}"))?;
+        let lp = solve_lp(
+            &[a.x, a.y, a.z],
+            &g,
+            &h,
+            &[],
+            &[],
+            &format!("ybar of facet {k}"),
+        )?;
         out.push(poly.offsets()[k] - lp.value);
     }
     Ok(out)
@@ -122,7 +131,13 @@ pub fn ybar_by_vertices(poly: &Polytope) -> Vec<f64> {
     poly.normals()
         .iter()
         .zip(poly.offsets())
-        .map(|(a, b)| b - poly.vertices().iter().map(|v| a.dot(&v.coords)).fold(f64::INFINITY, f64::min))
+        .map(|(a, b)| {
+            b - poly
+                .vertices()
+                .iter()
+                .map(|v| a.dot(&v.coords))
+                .fold(f64::INFINITY, f64::min)
+        })
         .collect()
 }
 
@@ -155,7 +170,12 @@ impl SmoothPolytope {
     }
 
     /// As [`SmoothPolytope::new`] with precomputed bounds (one per facet).
-    pub fn with_ybar(poly: &Polytope, ybar: Vec<f64>, rho: u32, smoothing: Smoothing) -> Result<SmoothPolytope> {
+    pub fn with_ybar(
+        poly: &Polytope,
+        ybar: Vec<f64>,
+        rho: u32,
+        smoothing: Smoothing,
+    ) -> Result<SmoothPolytope> {
         if rho == 0 || rho > 1000 {
             return Err(GeometryError::InvalidParameter {
                 what: format!("rho is {rho}, must be an integer in 1..=1000"),
@@ -163,7 +183,11 @@ impl SmoothPolytope {
         }
         if ybar.len() != poly.num_facets() {
             return Err(GeometryError::SizeMismatch {
-                what: format!("{} ybar values for {} facets", ybar.len(), poly.num_facets()),
+                what: format!(
+                    "{} ybar values for {} facets",
+                    ybar.len(),
+                    poly.num_facets()
+                ),
             });
         }
         for (k, &v) in ybar.iter().enumerate() {
@@ -253,10 +277,14 @@ impl SmoothPolytope {
         let (mut f, _, _) = self.norm_eval(&x);
         for _ in 0..200 {
             let (_, gr, h) = self.norm_eval(&x);
-            let dx = match h.cholesky() {
+            let mut dx = match h.cholesky() {
                 Some(ch) => -ch.solve(&gr),
                 None => -gr * self.scale * self.scale,
             };
+            let cap = 0.5 * self.polytope.radius();
+            if dx.norm() > cap {
+                dx *= cap / dx.norm();
+            }
             let dec = -gr.dot(&dx);
             if !(dec > 1e-15) {
                 break;
