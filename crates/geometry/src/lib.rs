@@ -19,11 +19,13 @@ pub mod distance;
 pub mod ellipsoid;
 pub mod error;
 pub mod lp;
+pub mod mott;
 pub mod polytope;
 pub mod pose;
 pub mod reference;
 pub mod scene;
 pub mod smooth;
+pub mod solver;
 
 pub use convex::SmoothConvex;
 pub use distance::{SignedDistance, polytope_distance};
@@ -32,3 +34,4 @@ pub use error::{GeometryError, Result};
 pub use polytope::Polytope;
 pub use pose::{Pose, rpy_rotation};
 pub use smooth::{SmoothPolytope, Smoothing};
+pub use solver::{MottOptions, MottSolution, MottSolver};

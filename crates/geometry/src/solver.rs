@@ -1,0 +1,357 @@
+//! The dedicated MOTT pair solver: damped Newton on the full-rank system.
+//!
+//! Method ([`MottSolver::solve`]):
+//!
+//! 1. Initial direction `a`: a previous solution (warm start), else the
+//!    exact polytope witness normal from GJK/EPA ([`crate::polytope_distance`])
+//!    when both bodies are [`SmoothPolytope`]s, else the centre line.
+//! 2. Initial points: the support points `u_i` of body `i` along `R_i^T a`
+//!    and `u_j` of `j` along `-R_j^T a` (a few Newton steps each on one
+//!    body's KKT system), `l = |grad g|`, `phi = a . (x_j - x_i)`.
+//! 3. Newton on the 12 full-rank equations of [`crate::mott`] with a
+//!    backtracking line search on `|r|^2` (the Jacobian is square and
+//!    non-singular at a solution), until `|r| <= tol`.
+//! 4. Acceptance: `l_i, l_j > 0` and the solution is the maximum of the
+//!    separating-axis function `F(a) = -h_i(a) - h_j(-a)` (negative
+//!    definite reduced Hessian), which excludes the spurious
+//!    maximum-offset solution; with [`MottOptions::uniqueness`] also the
+//!    paper's uniqueness condition. Otherwise the slow but certain
+//!    [`crate::reference::smooth_distance`] answers (counted in
+//!    [`MottSolution::fallback`]).
+//!
+//! ```
+//! use mott_geometry::{MottSolver, Polytope, Pose, SmoothPolytope, Smoothing};
+//! use nalgebra::Vector3;
+//! let cube = SmoothPolytope::new(&Polytope::cuboid(Vector3::new(0.5, 0.5, 0.5))?, 3, Smoothing::OneSided)?;
+//! let (pi, pj) = (Pose::identity(), Pose::from_xyz_rpy(1.5, 0.2, 0.0, 0.0, 0.0, 0.3));
+//! let solver = MottSolver::default();
+//! let sol = solver.query(&cube, &pi, &cube, &pj)?;
+//! assert!(sol.phi > 0.0 && sol.phi < 0.5 + 1e-9);
+//! // warm start from the previous solution
+//! let again = solver.solve(&cube, &pi, &cube, &pj, Some(&sol))?;
+//! assert!((again.phi - sol.phi).abs() < 1e-12 && again.iterations <= 1);
+//! # Ok::<(), mott_geometry::GeometryError>(())
+//! ```
+
+use crate::barrier;
+use crate::convex::SmoothConvex;
+use crate::distance::polytope_distance;
+use crate::error::{GeometryError, Result};
+use crate::mott::{FullUnknowns, full_residual, full_residual_jacobian, uniqueness};
+use crate::pose::Pose;
+use crate::reference::smooth_distance;
+use crate::smooth::SmoothPolytope;
+use nalgebra::{Point3, Vector3};
+
+/// Options of the dedicated solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MottOptions {
+    /// Residual tolerance (relative to the bodies' size).
+    pub tol: f64,
+    /// Newton iterations at most.
+    pub max_iterations: usize,
+    /// Also require the paper's uniqueness condition.
+    pub uniqueness: bool,
+    /// Fall back to the reference method when Newton fails (else error).
+    pub fallback: bool,
+}
+
+impl Default for MottOptions {
+    fn default() -> Self {
+        MottOptions {
+            tol: 1e-12,
+            max_iterations: 60,
+            uniqueness: false,
+            fallback: true,
+        }
+    }
+}
+
+/// A MOTT solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MottSolution {
+    /// The signed offset `phi`.
+    pub phi: f64,
+    /// Unit direction `a` from `i` toward `j` (world).
+    pub normal: Vector3<f64>,
+    /// Touching point of `i` (world).
+    pub point_i: Point3<f64>,
+    /// Touching point of `j` (world).
+    pub point_j: Point3<f64>,
+    /// All 12 unknowns of the full-rank form.
+    pub unknowns: FullUnknowns,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final residual norm.
+    pub residual: f64,
+    /// Whether the reference method answered instead of Newton.
+    pub fallback: bool,
+}
+
+/// The dedicated MOTT solver.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MottSolver {
+    /// Options.
+    pub options: MottOptions,
+}
+
+impl MottSolver {
+    /// A solver with the given options.
+    pub fn new(options: MottOptions) -> Self {
+        MottSolver { options }
+    }
+
+    /// The MOTT query for two smoothed polytopes, initialized from the exact
+    /// polytope witness normal (GJK/EPA).
+    pub fn query(
+        &self,
+        si: &SmoothPolytope,
+        pi: &Pose,
+        sj: &SmoothPolytope,
+        pj: &Pose,
+    ) -> Result<MottSolution> {
+        let d = polytope_distance(si.polytope(), pi, sj.polytope(), pj)?;
+        self.solve_from_direction(si, pi, sj, pj, &d.normal)
+    }
+
+    /// Solves warm-started from `warm` (or from the centre line).
+    pub fn solve<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        warm: Option<&MottSolution>,
+    ) -> Result<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        match warm {
+            Some(w) => {
+                let z = w.unknowns;
+                if let Some(s) = self.newton(bi, pi, bj, pj, z) {
+                    return Ok(s);
+                }
+                self.solve_from_direction(bi, pi, bj, pj, &w.normal)
+            }
+            None => {
+                let ci = pi.transform_point(&bi.interior_point());
+                let cj = pj.transform_point(&bj.interior_point());
+                let d = cj - ci;
+                let d = if d.norm() > 0.0 { d } else { Vector3::x() };
+                self.solve_from_direction(bi, pi, bj, pj, &d)
+            }
+        }
+    }
+
+    /// Solves from an initial direction `a0` (from `i` toward `j`).
+    pub fn solve_from_direction<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        a0: &Vector3<f64>,
+    ) -> Result<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        if !pi.is_finite()
+            || !pj.is_finite()
+            || !a0.iter().all(|v| v.is_finite())
+            || a0.norm() == 0.0
+        {
+            return Err(GeometryError::InvalidParameter {
+                what: "MOTT query: non-finite pose or zero/non-finite initial direction".into(),
+            });
+        }
+        let a = a0.normalize();
+        if let Ok(z) = initial_guess(bi, pi, bj, pj, &a) {
+            if let Some(s) = self.newton(bi, pi, bj, pj, z) {
+                return Ok(s);
+            }
+        }
+        if !self.options.fallback {
+            return Err(GeometryError::NoConvergence {
+                solver: "MOTT Newton",
+                reason: "no accepted solution and fallback disabled".into(),
+            });
+        }
+        let r = smooth_distance(bi, pi, bj, pj, &[a])?;
+        let ui = pi.inverse_transform_point(&r.point_i).coords;
+        let uj = pj.inverse_transform_point(&r.point_j).coords;
+        let z = FullUnknowns {
+            u_i: ui,
+            u_j: uj,
+            a: r.normal,
+            phi: r.phi,
+            l_i: pi.transform_vector(&bi.gradient(&ui)).dot(&r.normal),
+            l_j: -pj.transform_vector(&bj.gradient(&uj)).dot(&r.normal),
+        };
+        // polish with Newton from the reference answer when possible
+        if let Some(mut s) = self.newton(bi, pi, bj, pj, z) {
+            s.fallback = true;
+            return Ok(s);
+        }
+        let res = full_residual(bi, pi, bj, pj, &z).norm();
+        Ok(MottSolution {
+            phi: r.phi,
+            normal: r.normal,
+            point_i: r.point_i,
+            point_j: r.point_j,
+            unknowns: z,
+            iterations: 0,
+            residual: res,
+            fallback: true,
+        })
+    }
+
+    fn newton<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        mut z: FullUnknowns,
+    ) -> Option<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        let scale = bi.size() + bj.size();
+        let tol = self.options.tol * scale.max(1e-300);
+        let (mut r, mut jac) = full_residual_jacobian(bi, pi, bj, pj, &z);
+        let mut m = r.norm_squared();
+        let mut it = 0;
+        while r.norm() > tol && it < self.options.max_iterations {
+            it += 1;
+            let dz = jac.lu().solve(&(-r))?;
+            let z0 = z.to_vector();
+            let mut s = 1.0;
+            let mut moved = false;
+            for _ in 0..30 {
+                let zn = FullUnknowns::from_vector(&(z0 + dz * s));
+                let (rn, jn) = full_residual_jacobian(bi, pi, bj, pj, &zn);
+                let mn = rn.norm_squared();
+                if mn.is_finite() && mn <= (1.0 - 1e-4 * s) * m {
+                    z = zn;
+                    r = rn;
+                    jac = jn;
+                    m = mn;
+                    moved = true;
+                    break;
+                }
+                s *= 0.5;
+            }
+            if !moved {
+                return None;
+            }
+        }
+        if r.norm() > tol * 1e3 || !(z.l_i > 0.0 && z.l_j > 0.0) {
+            return None;
+        }
+        if !is_maximum(bi, pi, bj, pj, &z) {
+            return None;
+        }
+        if self.options.uniqueness && uniqueness(bi, pi, bj, pj, &z.u_i) < 0.0 {
+            return None;
+        }
+        let a = z.a / z.a.norm();
+        Some(MottSolution {
+            phi: z.phi,
+            normal: a,
+            point_i: pi.transform_point(&Point3::from(z.u_i)),
+            point_j: pj.transform_point(&Point3::from(z.u_j)),
+            unknowns: z,
+            iterations: it,
+            residual: r.norm(),
+            fallback: false,
+        })
+    }
+}
+
+/// Support points along `a` (and `-a`) as the Newton start.
+fn initial_guess<A, B>(
+    bi: &A,
+    pi: &Pose,
+    bj: &B,
+    pj: &Pose,
+    a: &Vector3<f64>,
+) -> Result<FullUnknowns>
+where
+    A: SmoothConvex + ?Sized,
+    B: SmoothConvex + ?Sized,
+{
+    let (ui, _) = barrier::support(bi, &pi.inverse_transform_vector(a))?;
+    let (uj, _) = barrier::support(bj, &pj.inverse_transform_vector(&(-a)))?;
+    let xi = pi.transform_point(&Point3::from(ui));
+    let xj = pj.transform_point(&Point3::from(uj));
+    Ok(FullUnknowns {
+        u_i: ui,
+        u_j: uj,
+        a: *a,
+        phi: a.dot(&(xj - xi)),
+        l_i: bi.gradient(&ui).norm(),
+        l_j: bj.gradient(&uj).norm(),
+    })
+}
+
+/// Second-order check: the solution maximizes `F(a) = -h_i(a) - h_j(-a)`
+/// on the sphere locally. With `x_i(a)` the support point, the reduced
+/// Hessian of `F` is `-(M_i + M_j) - phi I` on the tangent plane, where
+/// `M = lam (H^-1 - ...)` is the support point's sensitivity; instead of
+/// forming it, test `F` along two tangent directions by finite steps of
+/// the support points: cheap and robust.
+fn is_maximum<A, B>(bi: &A, pi: &Pose, bj: &B, pj: &Pose, z: &FullUnknowns) -> bool
+where
+    A: SmoothConvex + ?Sized,
+    B: SmoothConvex + ?Sized,
+{
+    // The curvature condition: for strictly convex bodies the tangent-plane
+    // Hessian of F is -(S_i + S_j) - phi P where S are the (PSD) support
+    // sensitivities. It can only fail to be negative definite when
+    // phi < 0 (overlap) and the offset exceeds the curvature radii: the
+    // spurious maximum-offset solution. Test it with the bordered systems.
+    let a = z.a / z.a.norm();
+    let sens = |b: &dyn Fn(&Vector3<f64>) -> (f64, Vector3<f64>, nalgebra::Matrix3<f64>),
+                u: &Vector3<f64>,
+                p: &Pose,
+                dir: &Vector3<f64>| {
+        let m = p.inverse_transform_vector(dir);
+        let (_, dg, h) = b(u);
+        let lam = dg.norm();
+        let mut k = nalgebra::Matrix4::zeros();
+        k.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
+        for i in 0..3 {
+            k[(i, 3)] = -m[i];
+            k[(3, i)] = dg[i];
+        }
+        k.try_inverse().map(|ki| {
+            let r = p.rotation_matrix();
+            r * (ki.fixed_view::<3, 3>(0, 0) * lam) * r.transpose()
+        })
+    };
+    let ei = |u: &Vector3<f64>| bi.evaluate(u);
+    let ej = |u: &Vector3<f64>| bj.evaluate(u);
+    let (Some(mi), Some(mj)) = (sens(&ei, &z.u_i, pi, &a), sens(&ej, &z.u_j, pj, &(-a))) else {
+        return false;
+    };
+    let e1 = if a.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e1 = (e1 - a * e1.dot(&a)).normalize();
+    let e2 = a.cross(&e1);
+    let h = -(mi + mj) - nalgebra::Matrix3::identity() * z.phi;
+    let h2 = nalgebra::Matrix2::new(
+        e1.dot(&(h * e1)),
+        e1.dot(&(h * e2)),
+        e2.dot(&(h * e1)),
+        e2.dot(&(h * e2)),
+    );
+    let h2 = (h2 + h2.transpose()) * 0.5;
+    (-h2).cholesky().is_some()
+}
