@@ -42,7 +42,11 @@ fn load(args: &Args) -> Result<Model, Box<dyn std::error::Error>> {
     if !path.exists() {
         if let Some(text) = mott::bundled::model(&args.urdf) {
             let dir = PathBuf::from(mott::bundled::MODELS_DIR);
-            return Ok(loader.load_str_named(text, Some(&dir), &format!("<bundled {}>", args.urdf))?);
+            return Ok(loader.load_str_named(
+                text,
+                Some(&dir),
+                &format!("<bundled {}>", args.urdf),
+            )?);
         }
     }
     Ok(loader.load_file(&path)?)
@@ -104,13 +108,24 @@ pub fn run(args: Args) -> super::CmdResult {
         println!("{}", serde_json::to_string_pretty(&fk_json(&model, &q)?)?);
         return Ok(());
     }
-    println!("{}: {} links, {} joint variables", model.source(), model.num_links(), q.len());
+    println!(
+        "{}: {} links, {} joint variables",
+        model.source(),
+        model.num_links(),
+        q.len()
+    );
     println!("joint order and values:");
     for (name, v) in model.variable_names().iter().zip(&q) {
         println!("  {name:<28} {v:>10.6}");
     }
     let poses = model.forward_kinematics(&q)?;
-    let width = model.links().iter().map(|l| l.name.len()).max().unwrap_or(4).max(4);
+    let width = model
+        .links()
+        .iter()
+        .map(|l| l.name.len())
+        .max()
+        .unwrap_or(4)
+        .max(4);
     println!(
         "{:<width$}  {:>10} {:>10} {:>10}  {:>10} {:>10} {:>10}",
         "link", "x", "y", "z", "roll", "pitch", "yaw"
