@@ -149,8 +149,28 @@ impl Model {
         Ok(())
     }
 
+    /// Checks that `ws` was made for this model and `link` exists.
+    fn check_ws_link(&self, ws: &Workspace, link: LinkId) -> Result<()> {
+        if ws.poses.len() != self.links.len() || ws.axes.len() != self.joints.len() {
+            return Err(KinematicsError::Dimension {
+                what: "workspace (links, joints)",
+                expected: format!("({}, {})", self.links.len(), self.joints.len()),
+                got: format!("({}, {})", ws.poses.len(), ws.axes.len()),
+            });
+        }
+        if link >= self.links.len() {
+            return Err(KinematicsError::Dimension {
+                what: "link id",
+                expected: format!("< {}", self.links.len()),
+                got: link.to_string(),
+            });
+        }
+        Ok(())
+    }
+
     /// The moving joints between `link` and its root (root first), with
-    /// their world axes and origins from `ws`.
+    /// their world axes and origins from `ws`. Panics if `link` is out of
+    /// range or `ws` belongs to another model (like slice indexing).
     pub fn chain_joints<'a>(
         &'a self,
         ws: &'a Workspace,
@@ -178,6 +198,7 @@ impl Model {
         link: LinkId,
         out: &mut Matrix6xX<f64>,
     ) -> Result<()> {
+        self.check_ws_link(ws, link)?;
         let n = self.num_variables();
         if out.ncols() != n {
             return Err(shape_error("frame Jacobian", (6, n), (6, out.ncols())));
@@ -217,6 +238,7 @@ impl Model {
         point: &Point3<f64>,
         out: &mut Matrix3xX<f64>,
     ) -> Result<()> {
+        self.check_ws_link(ws, link)?;
         let x = ws.poses[link].transform_point(point).coords;
         self.column_jacobian(ws, link, out, |kind, w, o| {
             if kind == JointKind::Prismatic {
@@ -236,6 +258,7 @@ impl Model {
         dir: &Vector3<f64>,
         out: &mut Matrix3xX<f64>,
     ) -> Result<()> {
+        self.check_ws_link(ws, link)?;
         let dw = ws.poses[link].rotation * dir;
         self.column_jacobian(ws, link, out, |kind, w, _| {
             if kind == JointKind::Prismatic {
@@ -282,6 +305,7 @@ impl Model {
         lambda: &Vector3<f64>,
         out: &mut DMatrix<f64>,
     ) -> Result<()> {
+        self.check_ws_link(ws, link)?;
         let x = ws.poses[link].transform_point(point).coords;
         self.hessian_contraction(ws, link, lambda, out, |kind, w, o| {
             if kind == JointKind::Prismatic {
@@ -302,6 +326,7 @@ impl Model {
         lambda: &Vector3<f64>,
         out: &mut DMatrix<f64>,
     ) -> Result<()> {
+        self.check_ws_link(ws, link)?;
         let dw = ws.poses[link].rotation * dir;
         self.hessian_contraction(ws, link, lambda, out, |kind, w, _| {
             if kind == JointKind::Prismatic {

@@ -373,12 +373,13 @@ impl Model {
     pub fn variable_index(&self, name: &str) -> Option<usize> {
         self.variables.iter().position(|v| v.name == name)
     }
-    /// The moving joints between `link` and its root, root first.
+    /// The moving joints between `link` and its root, root first. Panics
+    /// if `link` is out of range (like slice indexing).
     pub fn chain(&self, link: LinkId) -> &[JointId] {
         &self.chain_joints[self.chain_start[link]..self.chain_start[link + 1]]
     }
     /// The variables that move `link`, sorted, without repetition (the
-    /// sparsity of its Jacobians).
+    /// sparsity of its Jacobians). Panics if `link` is out of range.
     pub fn chain_variables(&self, link: LinkId) -> Vec<usize> {
         let mut v: Vec<usize> = self
             .chain(link)
@@ -937,7 +938,14 @@ impl Model {
     /// The polytopes of the collision elements of `link`, in the link frame
     /// (see [`Collision::to_polytope`]).
     pub fn link_polytopes(&self, link: LinkId) -> Result<Vec<mott_geometry::Polytope>> {
-        let l = &self.links[link];
+        let l = self
+            .links
+            .get(link)
+            .ok_or_else(|| KinematicsError::Dimension {
+                what: "link id",
+                expected: format!("< {}", self.links.len()),
+                got: link.to_string(),
+            })?;
         l.collisions
             .iter()
             .map(|c| {

@@ -359,3 +359,31 @@ fn chain_joints_expose_axes_origins_and_multipliers() {
     }
     assert_eq!(m.chain_variables(g), vec![0, 1, 2]);
 }
+
+#[test]
+fn bad_link_ids_and_foreign_workspaces_are_errors_not_panics() {
+    let m = dual_panda();
+    let other = zoo();
+    let mut ws = Workspace::new(&m);
+    m.update(&mut ws, &[0.0; 14]).unwrap();
+    let mut jac = Matrix6xX::zeros(14);
+    assert!(m.frame_jacobian(&ws, 99, &mut jac).is_err());
+    let foreign = Workspace::new(&other);
+    assert!(m.frame_jacobian(&foreign, 1, &mut jac).is_err());
+    let mut pj = Matrix3xX::zeros(14);
+    assert!(
+        m.point_jacobian(&ws, 99, &Point3::origin(), &mut pj)
+            .is_err()
+    );
+    assert!(
+        m.direction_jacobian(&foreign, 1, &Vector3::x(), &mut pj)
+            .is_err()
+    );
+    let mut h = DMatrix::zeros(14, 14);
+    assert!(
+        m.direction_hessian_contraction(&ws, 99, &Vector3::x(), &Vector3::x(), &mut h)
+            .is_err()
+    );
+    assert!(m.link_pose(&[0.0; 14], 99).is_err());
+    assert!(m.forward_kinematics(&[0.0; 13]).is_err());
+}
