@@ -46,13 +46,14 @@ fn main() -> Result<()> {
                 if s.fallback {
                     fb += 1;
                 }
-                if (s.phi - r.phi).abs() > 1e-7 {
+                if s.fallback || (s.phi - r.phi).abs() > 1e-7 {
                     println!(
-                        "  pair {p} solver {} ref {} diff {:e} fb {}",
+                        "  pair {p} solver {} ref {} diff {:e} fb {} exact {}",
                         s.phi,
                         r.phi,
                         s.phi - r.phi,
-                        s.fallback
+                        s.fallback,
+                        exact[p].phi
                     );
                 }
                 serr = serr.max((s.phi - r.phi).abs());
@@ -61,10 +62,15 @@ fn main() -> Result<()> {
                 }
                 errs.push(100.0 * (r.phi - exact[p].phi) / exact[p].phi);
             }
+            let t1 = std::time::Instant::now();
+            for [a, b] in &scene.pairs {
+                let _ = polytope_distance(&a.polytope, &a.pose, &b.polytope, &b.pose);
+            }
+            let gjk = t1.elapsed().as_secs_f64() / scene.pairs.len() as f64 * 1e6;
             let mut s = errs.clone();
             s.sort_by(f64::total_cmp);
             println!(
-                "rho {rho} {:>9}: empty {empty} median {:.2} | solver: fallback {fb} maxerr {serr:.1e} {:.1} us/pair, {:.1} it",
+                "rho {rho} {:>9}: empty {empty} median {:.2} | solver: fallback {fb} maxerr {serr:.1e} {:.1} us/pair, {:.1} it gjk {gjk:.1} us",
                 sm.name(),
                 s[s.len() / 2],
                 tt / n as f64 * 1e6,

@@ -78,3 +78,14 @@ impl<T: SmoothConvex + ?Sized> SmoothConvex for &T {
         (**self).support_hint(n)
     }
 }
+
+/// `g` and its gradient over any real field, for automatic differentiation
+/// (num-dual) of expressions that contain them, for example the MOTT
+/// constraints of [`crate::program`] whose Hessian needs third derivatives
+/// of `g`.
+pub trait GenericShape: SmoothConvex {
+    /// `g(x)` over `T`.
+    fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T;
+    /// `grad g(x)` over `T`.
+    fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T>;
+}

@@ -17,7 +17,7 @@
 //! # Ok::<(), mott_geometry::GeometryError>(())
 //! ```
 
-use crate::convex::SmoothConvex;
+use crate::convex::{GenericShape, SmoothConvex};
 use crate::error::{GeometryError, Result, check_finite};
 use nalgebra::{Matrix3, Point3, Rotation3, Vector3};
 
@@ -145,5 +145,28 @@ impl SmoothConvex for Ellipsoid {
     }
     fn size(&self) -> f64 {
         self.semi_axes.max()
+    }
+}
+
+impl GenericShape for Sphere {
+    fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T {
+        let d = x - self.center.coords.map(|v| T::from(v));
+        let r = T::from(self.radius);
+        (d.norm_squared() - r * r) / (r + r)
+    }
+    fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T> {
+        (x - self.center.coords.map(|v| T::from(v))) / T::from(self.radius)
+    }
+}
+
+impl GenericShape for Ellipsoid {
+    fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T {
+        let d = x - self.center.coords.map(|v| T::from(v));
+        let hd = self.hess.map(|v| T::from(v)) * d;
+        (d.dot(&hd) - T::from(self.rmin)) * T::from(0.5)
+    }
+    fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T> {
+        let d = x - self.center.coords.map(|v| T::from(v));
+        self.hess.map(|v| T::from(v)) * d
     }
 }

@@ -67,7 +67,7 @@
 //! ```
 
 use crate::barrier;
-use crate::convex::SmoothConvex;
+use crate::convex::{GenericShape, SmoothConvex};
 use crate::error::{GeometryError, Result};
 use crate::lp::solve_lp;
 use crate::polytope::Polytope;
@@ -245,29 +245,57 @@ impl SmoothPolytope {
     /// `|| t(x) ||_N`, its gradient and Hessian (the core of `g`).
     #[inline]
     fn norm_eval(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        const STACK: usize = 64;
+        let mut buf = [0.0f64; STACK];
+        let cached = self.coef.len() <= STACK;
         let n = self.exponent;
         let mut m = 0.0f64;
-        for (c, d) in self.coef.iter().zip(&self.cst) {
-            m = m.max((c.dot(x) + d).abs());
+        for (k, (c, d)) in self.coef.iter().zip(&self.cst).enumerate() {
+            let t = c.dot(x) + d;
+            if cached {
+                buf[k] = t;
+            }
+            m = m.max(t.abs());
         }
         if m == 0.0 {
             return (0.0, Vector3::zeros(), Matrix3::zeros());
         }
+        let t_of = |k: usize| {
+            if cached {
+                buf[k]
+            } else {
+                self.coef[k].dot(x) + self.cst[k]
+            }
+        };
+        let inv_m = 1.0 / m;
         let mut s = 0.0;
-        for (c, d) in self.coef.iter().zip(&self.cst) {
-            s += ((c.dot(x) + d) / m).powi(n);
+        for k in 0..self.coef.len() {
+            s += (t_of(k) * inv_m).powi(n);
         }
         let f = m * s.powf(1.0 / n as f64);
+        let inv_f = 1.0 / f;
         let mut grad = Vector3::zeros();
         let mut hess = Matrix3::zeros();
-        for (c, d) in self.coef.iter().zip(&self.cst) {
-            let q = (c.dot(x) + d) / f;
+        for (k, c) in self.coef.iter().enumerate() {
+            let q = t_of(k) * inv_f;
             let v = q.powi(n - 2);
             let w = v * q;
             grad += c * w;
-            hess += (c * c.transpose()) * v;
+            // symmetric rank-one update, upper triangle
+            for a in 0..3 {
+                let ca = c[a] * v;
+                for b in a..3 {
+                    hess[(a, b)] += ca * c[b];
+                }
+            }
         }
-        hess = (hess - grad * grad.transpose()) * ((n - 1) as f64 / f);
+        for a in 0..3 {
+            for b in a..3 {
+                let h = (hess[(a, b)] - grad[a] * grad[b]) * ((n - 1) as f64 * inv_f);
+                hess[(a, b)] = h;
+                hess[(b, a)] = h;
+            }
+        }
         (f, grad, hess)
     }
 
@@ -390,5 +418,44 @@ impl SmoothConvex for SmoothPolytope {
     }
     fn support_hint(&self, n: &Vector3<f64>) -> Point3<f64> {
         self.polytope.support(n).0
+    }
+}
+
+impl SmoothPolytope {
+    /// `(|| t ||_N, grad)` over `T`, scaled by the (constant) largest `|t_k|`
+    /// of the real parts.
+    fn norm_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> (T, Vector3<T>) {
+        let n = self.exponent;
+        let xr = x.map(|v| v.to_subset().unwrap_or(f64::NAN));
+        let m = self
+            .coef
+            .iter()
+            .zip(&self.cst)
+            .fold(0.0f64, |m, (c, d)| m.max((c.dot(&xr) + d).abs()))
+            .max(1e-300);
+        let tm = |k: usize| -> T {
+            let c = self.coef[k].map(|v| T::from(v));
+            (c.dot(x) + T::from(self.cst[k])) / T::from(m)
+        };
+        let mut s = T::zero();
+        for k in 0..self.coef.len() {
+            s += tm(k).powi(n);
+        }
+        let fm = s.powf(T::from(1.0 / n as f64));
+        let mut g = Vector3::zeros();
+        for k in 0..self.coef.len() {
+            let q = tm(k) / fm;
+            g += self.coef[k].map(|v| T::from(v)) * q.powi(n - 1);
+        }
+        (fm * T::from(m), g)
+    }
+}
+
+impl GenericShape for SmoothPolytope {
+    fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T {
+        (self.norm_t(x).0 - T::one()) * T::from(self.scale)
+    }
+    fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T> {
+        self.norm_t(x).1 * T::from(self.scale)
     }
 }

@@ -111,6 +111,23 @@ impl MottSolver {
         pj: &Pose,
     ) -> Result<MottSolution> {
         let d = polytope_distance(si.polytope(), pi, sj.polytope(), pj)?;
+        // cheapest start: the polytope witness points pulled onto the smoothed surfaces
+        let ui = barrier::surface_toward(si, &pi.inverse_transform_point(&d.point_i).coords);
+        let uj = barrier::surface_toward(sj, &pj.inverse_transform_point(&d.point_j).coords);
+        let a = d.normal;
+        let xi = pi.transform_point(&Point3::from(ui));
+        let xj = pj.transform_point(&Point3::from(uj));
+        let z = FullUnknowns {
+            u_i: ui,
+            u_j: uj,
+            a,
+            phi: a.dot(&(xj - xi)),
+            l_i: si.gradient(&ui).norm(),
+            l_j: sj.gradient(&uj).norm(),
+        };
+        if let Some(s) = self.newton(si, pi, sj, pj, z) {
+            return Ok(s);
+        }
         self.solve_from_direction(si, pi, sj, pj, &d.normal)
     }
 
@@ -171,6 +188,16 @@ impl MottSolver {
         if let Ok(z) = initial_guess(bi, pi, bj, pj, &a) {
             if let Some(s) = self.newton(bi, pi, bj, pj, z) {
                 return Ok(s);
+            }
+        }
+        // a second cheap start: the centre line
+        let ci = pi.transform_point(&bi.interior_point());
+        let cj = pj.transform_point(&bj.interior_point());
+        if (cj - ci).norm() > 0.0 {
+            if let Ok(z) = initial_guess(bi, pi, bj, pj, &(cj - ci).normalize()) {
+                if let Some(s) = self.newton(bi, pi, bj, pj, z) {
+                    return Ok(s);
+                }
             }
         }
         if !self.options.fallback {
@@ -249,6 +276,7 @@ impl MottSolver {
                 return None;
             }
         }
+
         if r.norm() > tol * 1e3 || !(z.l_i > 0.0 && z.l_j > 0.0) {
             return None;
         }
@@ -298,46 +326,25 @@ where
     })
 }
 
-/// Second-order check: the solution maximizes `F(a) = -h_i(a) - h_j(-a)`
-/// on the sphere locally. With `x_i(a)` the support point, the reduced
-/// Hessian of `F` is `-(M_i + M_j) - phi I` on the tangent plane, where
-/// `M = lam (H^-1 - ...)` is the support point's sensitivity; instead of
-/// forming it, test `F` along two tangent directions by finite steps of
-/// the support points: cheap and robust.
+/// Second-order check: the solution is a local maximum of the
+/// separating-axis function `F(a) = -h_i(a) - h_j(-a)` on the sphere.
+///
+/// The Riemannian Hessian of `F` on the tangent plane of `a` is
+/// `-(K_i^-1 + K_j^-1) - phi I`, with `K = E^T H E / |grad g|` the
+/// curvature (second fundamental form) of each surface at its contact
+/// point in a tangent basis `E`; strictly convex surfaces have `K > 0`, so
+/// it is negative definite whenever `phi >= 0` (apart, the maximum is
+/// unique) and, overlapping, unless the offset exceeds the radii of
+/// curvature: that is the spurious maximum-offset solution.
 fn is_maximum<A, B>(bi: &A, pi: &Pose, bj: &B, pj: &Pose, z: &FullUnknowns) -> bool
 where
     A: SmoothConvex + ?Sized,
     B: SmoothConvex + ?Sized,
 {
-    // The curvature condition: for strictly convex bodies the tangent-plane
-    // Hessian of F is -(S_i + S_j) - phi P where S are the (PSD) support
-    // sensitivities. It can only fail to be negative definite when
-    // phi < 0 (overlap) and the offset exceeds the curvature radii: the
-    // spurious maximum-offset solution. Test it with the bordered systems.
+    if z.phi >= 0.0 {
+        return true;
+    }
     let a = z.a / z.a.norm();
-    let sens = |b: &dyn Fn(&Vector3<f64>) -> (f64, Vector3<f64>, nalgebra::Matrix3<f64>),
-                u: &Vector3<f64>,
-                p: &Pose,
-                dir: &Vector3<f64>| {
-        let m = p.inverse_transform_vector(dir);
-        let (_, dg, h) = b(u);
-        let lam = dg.norm();
-        let mut k = nalgebra::Matrix4::zeros();
-        k.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        for i in 0..3 {
-            k[(i, 3)] = -m[i];
-            k[(3, i)] = dg[i];
-        }
-        k.try_inverse().map(|ki| {
-            let r = p.rotation_matrix();
-            r * (ki.fixed_view::<3, 3>(0, 0) * lam) * r.transpose()
-        })
-    };
-    let ei = |u: &Vector3<f64>| bi.evaluate(u);
-    let ej = |u: &Vector3<f64>| bj.evaluate(u);
-    let (Some(mi), Some(mj)) = (sens(&ei, &z.u_i, pi, &a), sens(&ej, &z.u_j, pj, &(-a))) else {
-        return false;
-    };
     let e1 = if a.x.abs() < 0.9 {
         Vector3::x()
     } else {
@@ -345,13 +352,33 @@ where
     };
     let e1 = (e1 - a * e1.dot(&a)).normalize();
     let e2 = a.cross(&e1);
-    let h = -(mi + mj) - nalgebra::Matrix3::identity() * z.phi;
-    let h2 = nalgebra::Matrix2::new(
-        e1.dot(&(h * e1)),
-        e1.dot(&(h * e2)),
-        e2.dot(&(h * e1)),
-        e2.dot(&(h * e2)),
-    );
-    let h2 = (h2 + h2.transpose()) * 0.5;
-    (-h2).cholesky().is_some()
+    let radii = |h: &nalgebra::Matrix3<f64>,
+                 dg: &Vector3<f64>,
+                 p: &Pose|
+     -> Option<nalgebra::Matrix2<f64>> {
+        let b1 = p.inverse_transform_vector(&e1);
+        let b2 = p.inverse_transform_vector(&e2);
+        let lam = dg.norm();
+        let k = nalgebra::Matrix2::new(
+            b1.dot(&(h * b1)),
+            b1.dot(&(h * b2)),
+            b2.dot(&(h * b1)),
+            b2.dot(&(h * b2)),
+        ) / lam;
+        let k = (k + k.transpose()) * 0.5;
+        let eig = k.symmetric_eigenvalues();
+        if eig.min() <= 1e-12 * eig.max().abs().max(1e-300) {
+            // (numerically) flat: infinite radius of curvature
+            return Some(nalgebra::Matrix2::identity() * 1e300);
+        }
+        k.try_inverse()
+    };
+    let (_, dgi, hi) = bi.evaluate(&z.u_i);
+    let (_, dgj, hj) = bj.evaluate(&z.u_j);
+    let (Some(ri), Some(rj)) = (radii(&hi, &dgi, pi), radii(&hj, &dgj, pj)) else {
+        return false;
+    };
+    (ri + rj + nalgebra::Matrix2::identity() * z.phi)
+        .cholesky()
+        .is_some()
 }
