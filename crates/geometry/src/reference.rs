@@ -115,6 +115,30 @@ where
     A: SmoothConvex + ?Sized,
     B: SmoothConvex + ?Sized,
 {
+    let ci = pose_i.transform_point(&body_i.interior_point());
+    let cj = pose_j.transform_point(&body_j.interior_point());
+    let mut cands: Vec<Vector3<f64>> = fibonacci(96);
+    if (cj - ci).norm() > 0.0 {
+        cands.push((cj - ci).normalize());
+    }
+    cands.extend_from_slice(hints);
+    ascend_from(body_i, pose_i, body_j, pose_j, &cands, 4)
+}
+
+/// The best of `top` local maximizations of `F` on the sphere, started
+/// from the `top` best of `cands` (directions from `i` toward `j`).
+pub fn ascend_from<A, B>(
+    body_i: &A,
+    pose_i: &Pose,
+    body_j: &B,
+    pose_j: &Pose,
+    cands: &[Vector3<f64>],
+    top: usize,
+) -> Result<ReferenceDistance>
+where
+    A: SmoothConvex + ?Sized,
+    B: SmoothConvex + ?Sized,
+{
     let si = Side {
         body: body_i,
         pose: pose_i,
@@ -132,16 +156,15 @@ where
         Ok((-hi - hj, xi, xj, mi + mj))
     };
     let eval = |n: &Vector3<f64>| eval_w(n, None, None);
-    let ci = pose_i.transform_point(&body_i.interior_point());
-    let cj = pose_j.transform_point(&body_j.interior_point());
-    let mut cands: Vec<Vector3<f64>> = fibonacci(96);
-    if (cj - ci).norm() > 0.0 {
-        cands.push((cj - ci).normalize());
-    }
-    for h in hints {
-        if h.norm() > 0.0 && h.iter().all(|v| v.is_finite()) {
-            cands.push(h.normalize());
-        }
+    let cands: Vec<Vector3<f64>> = cands
+        .iter()
+        .filter(|h| h.norm() > 0.0 && h.iter().all(|v| v.is_finite()))
+        .map(|h| h.normalize())
+        .collect();
+    if cands.is_empty() {
+        return Err(crate::error::GeometryError::InvalidParameter {
+            what: "no finite non-zero candidate direction".into(),
+        });
     }
     let mut scored = Vec::with_capacity(cands.len());
     for n in cands {
@@ -151,7 +174,7 @@ where
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut best: Option<ReferenceDistance> = None;
     let size = body_i.size() + body_j.size();
-    for &(_, n0) in scored.iter().take(4) {
+    for &(_, n0) in scored.iter().take(top.max(1)) {
         let mut n = n0;
         let (mut f, mut xi, mut xj, mut m) = eval(&n)?;
         for _ in 0..100 {

@@ -241,7 +241,23 @@ impl MottSolver {
         pi: &Pose,
         bj: &B,
         pj: &Pose,
+        z: FullUnknowns,
+    ) -> Option<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        self.newton_inner(bi, pi, bj, pj, z, true)
+    }
+
+    fn newton_inner<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
         mut z: FullUnknowns,
+        escape: bool,
     ) -> Option<MottSolution>
     where
         A: SmoothConvex + ?Sized,
@@ -281,7 +297,32 @@ impl MottSolver {
             return None;
         }
         if !is_maximum(bi, pi, bj, pj, &z) {
-            return None;
+            // a saddle or minimum of F (overlap only): escape by a local
+            // ascent of F from nearby directions, then polish
+            if !escape {
+                return None;
+            }
+            let a = z.a / z.a.norm();
+            let e1 = if a.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            let e1 = (e1 - a * e1.dot(&a)).normalize();
+            let e2 = a.cross(&e1);
+            let c = [a + e1 * 0.2, a - e1 * 0.2, a + e2 * 0.2, a - e2 * 0.2];
+            let r = crate::reference::ascend_from(bi, pi, bj, pj, &c, 2).ok()?;
+            let ui = pi.inverse_transform_point(&r.point_i).coords;
+            let uj = pj.inverse_transform_point(&r.point_j).coords;
+            let z2 = FullUnknowns {
+                u_i: ui,
+                u_j: uj,
+                a: r.normal,
+                phi: r.phi,
+                l_i: bi.gradient(&ui).norm(),
+                l_j: bj.gradient(&uj).norm(),
+            };
+            return self.newton_inner(bi, pi, bj, pj, z2, false);
         }
         if self.options.uniqueness && uniqueness(bi, pi, bj, pj, &z.u_i) < 0.0 {
             return None;
