@@ -310,7 +310,20 @@ impl MottSolver {
             };
             let e1 = (e1 - a * e1.dot(&a)).normalize();
             let e2 = a.cross(&e1);
-            let c = [a + e1 * 0.2, a - e1 * 0.2, a + e2 * 0.2, a - e2 * 0.2];
+            let c = [a + e1 * 0.3, a - e1 * 0.3, a + e2 * 0.3, a - e2 * 0.3];
+            // cheap first: Newton from the support points of directions
+            // turned away along the ascent (positive curvature) direction
+            let v = ascent_direction(bi, pi, bj, pj, &z, &e1, &e2).unwrap_or(e1);
+            for th in [0.3, 0.7, 1.2] {
+                for sg in [1.0, -1.0] {
+                    let d = a * f64::cos(th) + v * (sg * f64::sin(th));
+                    if let Ok(z1) = initial_guess(bi, pi, bj, pj, &d) {
+                        if let Some(s) = self.newton_inner(bi, pi, bj, pj, z1, false) {
+                            return Some(s);
+                        }
+                    }
+                }
+            }
             let r = crate::reference::ascend_from(bi, pi, bj, pj, &c, 2).ok()?;
             let ui = pi.inverse_transform_point(&r.point_i).coords;
             let uj = pj.inverse_transform_point(&r.point_j).coords;
@@ -422,4 +435,46 @@ where
     (ri + rj + nalgebra::Matrix2::identity() * z.phi)
         .cholesky()
         .is_some()
+}
+
+/// At a saddle of `F` on the sphere: the unit tangent direction of
+/// largest curvature of `F` (where `F` increases both ways).
+fn ascent_direction<A, B>(
+    bi: &A,
+    pi: &Pose,
+    bj: &B,
+    pj: &Pose,
+    z: &FullUnknowns,
+    e1: &Vector3<f64>,
+    e2: &Vector3<f64>,
+) -> Option<Vector3<f64>>
+where
+    A: SmoothConvex + ?Sized,
+    B: SmoothConvex + ?Sized,
+{
+    let radii = |b: &dyn Fn(&Vector3<f64>) -> (f64, Vector3<f64>, nalgebra::Matrix3<f64>),
+                 u: &Vector3<f64>,
+                 p: &Pose| {
+        let (_, dg, h) = b(u);
+        let b1 = p.inverse_transform_vector(e1);
+        let b2 = p.inverse_transform_vector(e2);
+        let k = nalgebra::Matrix2::new(
+            b1.dot(&(h * b1)),
+            b1.dot(&(h * b2)),
+            b2.dot(&(h * b1)),
+            b2.dot(&(h * b2)),
+        ) / dg.norm();
+        ((k + k.transpose()) * 0.5).try_inverse()
+    };
+    let ri = radii(&|u| bi.evaluate(u), &z.u_i, pi)?;
+    let rj = radii(&|u| bj.evaluate(u), &z.u_j, pj)?;
+    let h = -(ri + rj) - nalgebra::Matrix2::identity() * z.phi;
+    let eig = h.symmetric_eigen();
+    let k = if eig.eigenvalues[0] > eig.eigenvalues[1] {
+        0
+    } else {
+        1
+    };
+    let w = eig.eigenvectors.column(k);
+    Some((e1 * w[0] + e2 * w[1]).normalize())
 }
