@@ -192,7 +192,11 @@ where
 
 /// The static MOTT query through Ipopt: the full-rank form (or the literal
 /// one if `literal`), started from the polytope witness points pulled onto
-/// the smoothed surfaces.
+/// the smoothed surfaces. If Ipopt fails, or (overlapping) stops at a
+/// saddle of the separating-axis function rather than its maximum, it is
+/// restarted from the support points along the centre line, then along
+/// the witness normal (the same starts the dedicated solver uses); the
+/// time of every attempt counts.
 pub fn ipopt_query(
     si: &SmoothPolytope,
     pi: &Pose,
@@ -206,7 +210,58 @@ pub fn ipopt_query(
     let xi = pi.transform_point(&Point3::from(ui));
     let xj = pj.transform_point(&Point3::from(uj));
     let a = d.normal;
-    let phi0 = a.dot(&(xj - xi));
+    let mut starts = vec![FullUnknowns {
+        u_i: ui,
+        u_j: uj,
+        a,
+        phi: a.dot(&(xj - xi)),
+        l_i: crate::convex::SmoothConvex::gradient(si, &ui).norm(),
+        l_j: crate::convex::SmoothConvex::gradient(sj, &uj).norm(),
+    }];
+    let ci = pi.transform_point(&crate::convex::SmoothConvex::interior_point(si));
+    let cj = pj.transform_point(&crate::convex::SmoothConvex::interior_point(sj));
+    for dir in [cj - ci, d.normal] {
+        if dir.norm() > 0.0 {
+            if let Ok(z) = crate::solver::initial_guess(si, pi, sj, pj, &dir.normalize()) {
+                starts.push(z);
+            }
+        }
+    }
+    let mut last = None;
+    for z in &starts {
+        match ipopt_attempt(si, pi, sj, pj, literal, z) {
+            Ok(s)
+                if literal
+                    || s.phi >= 0.0
+                    || crate::solver::is_maximum(si, pi, sj, pj, &s.unknowns) =>
+            {
+                return Ok(s);
+            }
+            Ok(_) => {
+                last = Some(GeometryError::NoConvergence {
+                    solver: "Ipopt (MOTT)",
+                    reason: "stopped at a saddle of the separating-axis function".into(),
+                })
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(last.expect("at least one start"))
+}
+
+/// One Ipopt solve of the MOTT program of a pair from `start`.
+pub fn ipopt_attempt(
+    si: &SmoothPolytope,
+    pi: &Pose,
+    sj: &SmoothPolytope,
+    pj: &Pose,
+    literal: bool,
+    start: &FullUnknowns,
+) -> Result<MottSolution> {
+    let (ui, uj, a) = (start.u_i, start.u_j, start.a);
+    let xi = pi.transform_point(&Point3::from(ui));
+    let xj = pj.transform_point(&Point3::from(uj));
+    let phi0 = start.phi;
     let perr = |e: mott_program::ProgramError| GeometryError::Program(e.to_string());
     let mut prog = MathematicalProgram::new();
     let settings = IpoptSettings {
@@ -266,10 +321,7 @@ pub fn ipopt_query(
     }
     let z = prog.new_continuous_variables(12, "z");
     add_mott_constraints(&mut prog, &z, si.clone(), *pi, sj.clone(), *pj, false)?;
-    let (li, lj) = (
-        crate::convex::SmoothConvex::gradient(si, &ui).norm(),
-        crate::convex::SmoothConvex::gradient(sj, &uj).norm(),
-    );
+    let (li, lj) = (start.l_i, start.l_j);
     let guess = [
         ui.x, ui.y, ui.z, uj.x, uj.y, uj.z, a.x, a.y, a.z, phi0, li, lj,
     ];

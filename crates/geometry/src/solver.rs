@@ -355,7 +355,7 @@ impl MottSolver {
 }
 
 /// Support points along `a` (and `-a`) as the Newton start.
-fn initial_guess<A, B>(
+pub(crate) fn initial_guess<A, B>(
     bi: &A,
     pi: &Pose,
     bj: &B,
@@ -390,7 +390,7 @@ where
 /// it is negative definite whenever `phi >= 0` (apart, the maximum is
 /// unique) and, overlapping, unless the offset exceeds the radii of
 /// curvature: that is the spurious maximum-offset solution.
-fn is_maximum<A, B>(bi: &A, pi: &Pose, bj: &B, pj: &Pose, z: &FullUnknowns) -> bool
+pub(crate) fn is_maximum<A, B>(bi: &A, pi: &Pose, bj: &B, pj: &Pose, z: &FullUnknowns) -> bool
 where
     A: SmoothConvex + ?Sized,
     B: SmoothConvex + ?Sized,
