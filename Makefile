@@ -3,7 +3,7 @@
 
 # Debian packages the build and the tests need (the -sys crates bind the
 # system Ipopt and NLopt with bindgen, which needs libclang).
-DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc make
+DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc make python3 python3-pip
 
 CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -21,8 +21,9 @@ deps:
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	else echo "make deps: Debian packages present"; fi
 	@command -v $(CARGO) >/dev/null || { echo "make deps: cargo not found; install Rust from https://rustup.rs"; exit 1; }
+	@scripts/fetch-robot-models.sh
 
-## Build in release mode and run the main job.
+## Build in release mode and run the main job (for now: HS071 on Ipopt and NLopt).
 demo: deps
 	$(CARGO) build --release --examples --bins
 	$(CARGO) run --release --example hs071
@@ -37,6 +38,7 @@ test: deps
 ## Benchmarks (release build); figures go to docs/benchmarks.md by hand.
 bench: deps
 	$(CARGO) bench -p mott-program --bench chain
+	$(CARGO) bench -p mott-kinematics --bench fk
 
 lint:
 	$(CARGO) fmt --all -- --check

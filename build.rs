@@ -21,7 +21,11 @@ fn entries(dir: &Path, ext: &str) -> Vec<(String, PathBuf)> {
         let path = entry.path();
         if path.extension().and_then(|e| e.to_str()) == Some(ext) {
             println!("cargo:rerun-if-changed={}", path.display());
-            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_owned();
+            let stem = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or_default()
+                .to_owned();
             out.push((stem, path));
         }
     }
@@ -32,18 +36,27 @@ fn entries(dir: &Path, ext: &str) -> Vec<(String, PathBuf)> {
 fn table(name: &str, doc: &str, items: &[(String, PathBuf)]) -> String {
     let mut s = format!("/// {doc}\npub const {name}: &[(&str, &str)] = &[\n");
     for (stem, path) in items {
-        let _ = writeln!(s, "    ({stem:?}, include_str!({:?})),", path.display().to_string());
+        let _ = writeln!(
+            s,
+            "    ({stem:?}, include_str!({:?})),",
+            path.display().to_string()
+        );
     }
     s.push_str("];\n");
     s
 }
 
 fn main() {
-    let root = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let root =
+        PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let scenes = entries(&root.join("scenes"), "json");
     let models = entries(&root.join("models"), "urdf");
     let mut code = table("SCENES", "Bundled scene files: (name, JSON text).", &scenes);
-    code.push_str(&table("MODELS", "Bundled URDF models: (name, URDF text).", &models));
+    code.push_str(&table(
+        "MODELS",
+        "Bundled URDF models: (name, URDF text).",
+        &models,
+    ));
     let _ = writeln!(
         code,
         "/// Directory of the bundled models in the source tree (for mesh paths).\npub const MODELS_DIR: &str = {:?};",

@@ -21,11 +21,17 @@ pub mod bundled {
 
     /// The text of a bundled scene by name (`"freebody"`, ...).
     pub fn scene(name: &str) -> Option<&'static str> {
-        SCENES.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+        SCENES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, text)| *text)
     }
 
     /// The text of a bundled URDF model by name (`"dual_panda"`, ...).
     pub fn model(name: &str) -> Option<&'static str> {
-        MODELS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+        MODELS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, text)| *text)
     }
 }

@@ -30,7 +30,9 @@ fn main() {
         .probe("ipopt")
     {
         Ok(lib) => lib,
-        Err(e) => fail(&format!("pkg-config could not find Ipopt (`ipopt.pc`): {e}")),
+        Err(e) => fail(&format!(
+            "pkg-config could not find Ipopt (`ipopt.pc`): {e}"
+        )),
     };
     for dir in &lib.link_paths {
         println!("cargo:rustc-link-search=native={}", dir.display());
@@ -64,7 +66,8 @@ fn main() {
 
     // bindgen panics (instead of returning an error) when libclang is
     // missing; turn that into the same one-line advice.
-    let generated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate()));
+    let generated =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate()));
     let bindings = match generated {
         Ok(Ok(b)) => b,
         Ok(Err(e)) => fail(&format!("bindgen could not parse IpStdCInterface.h: {e}")),

@@ -21,9 +21,14 @@ fn main() {
     println!("cargo:rerun-if-changed=wrapper.h");
     println!("cargo:rerun-if-env-changed=PKG_CONFIG_PATH");
 
-    let lib = match pkg_config::Config::new().atleast_version("2.4").probe("nlopt") {
+    let lib = match pkg_config::Config::new()
+        .atleast_version("2.4")
+        .probe("nlopt")
+    {
         Ok(lib) => lib,
-        Err(e) => fail(&format!("pkg-config could not find NLopt (`nlopt.pc`): {e}")),
+        Err(e) => fail(&format!(
+            "pkg-config could not find NLopt (`nlopt.pc`): {e}"
+        )),
     };
 
     let mut builder = bindgen::Builder::default()
@@ -38,7 +43,8 @@ fn main() {
         builder = builder.clang_arg(format!("-I{}", dir.display()));
     }
 
-    let generated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate()));
+    let generated =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate()));
     let bindings = match generated {
         Ok(Ok(b)) => b,
         Ok(Err(e)) => fail(&format!("bindgen could not parse nlopt.h: {e}")),

@@ -23,18 +23,44 @@ mod tests {
     /// The bindings link: create and free a one-variable problem.
     #[test]
     fn create_and_free_problem() {
-        unsafe extern "C" fn f(_: Index, _: *mut Number, _: Bool, _: *mut Number, _: UserDataPtr) -> Bool {
+        unsafe extern "C" fn f(
+            _: Index,
+            _: *mut Number,
+            _: Bool,
+            _: *mut Number,
+            _: UserDataPtr,
+        ) -> Bool {
             1
         }
-        unsafe extern "C" fn gf(_: Index, _: *mut Number, _: Bool, _: *mut Number, _: UserDataPtr) -> Bool {
+        unsafe extern "C" fn gf(
+            _: Index,
+            _: *mut Number,
+            _: Bool,
+            _: *mut Number,
+            _: UserDataPtr,
+        ) -> Bool {
             1
         }
-        unsafe extern "C" fn g(_: Index, _: *mut Number, _: Bool, _: Index, _: *mut Number, _: UserDataPtr) -> Bool {
+        unsafe extern "C" fn g(
+            _: Index,
+            _: *mut Number,
+            _: Bool,
+            _: Index,
+            _: *mut Number,
+            _: UserDataPtr,
+        ) -> Bool {
             1
         }
         unsafe extern "C" fn jac(
-            _: Index, _: *mut Number, _: Bool, _: Index, _: Index,
-            _: *mut Index, _: *mut Index, _: *mut Number, _: UserDataPtr,
+            _: Index,
+            _: *mut Number,
+            _: Bool,
+            _: Index,
+            _: Index,
+            _: *mut Index,
+            _: *mut Index,
+            _: *mut Number,
+            _: UserDataPtr,
         ) -> Bool {
             1
         }
@@ -45,8 +71,20 @@ mod tests {
         // because the problem is freed without being solved.
         unsafe {
             let p = CreateIpoptProblem(
-                1, xl.as_mut_ptr(), xu.as_mut_ptr(), 0, std::ptr::null_mut(),
-                std::ptr::null_mut(), 0, 0, 0, Some(f), Some(g), Some(gf), Some(jac), None,
+                1,
+                xl.as_mut_ptr(),
+                xu.as_mut_ptr(),
+                0,
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                0,
+                0,
+                0,
+                Some(f),
+                Some(g),
+                Some(gf),
+                Some(jac),
+                None,
             );
             assert!(!p.is_null());
             FreeIpoptProblem(p);

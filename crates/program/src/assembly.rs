@@ -157,6 +157,8 @@ pub struct EvalStats {
     pub calls: [u64; 5],
     /// Total time spent in evaluations (user code and assembly).
     pub time: Duration,
+    /// Time per kind, in the order of `calls`.
+    pub times: [Duration; 5],
 }
 
 /// The global view of a program that solvers use. See the module docs.
@@ -436,8 +438,10 @@ impl<'p> Assembly<'p> {
     fn timed<R>(&mut self, kind: usize, body: impl FnOnce(&mut Self) -> R) -> R {
         let t = Instant::now();
         let r = body(self);
+        let dt = t.elapsed();
         self.stats.calls[kind] += 1;
-        self.stats.time += t.elapsed();
+        self.stats.time += dt;
+        self.stats.times[kind] += dt;
         r
     }
 

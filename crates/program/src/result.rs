@@ -124,6 +124,8 @@ pub struct SolverDetails {
     /// Evaluation calls: objective, gradient, constraints, Jacobian,
     /// Hessian.
     pub eval_calls: [u64; 5],
+    /// Time in each kind of evaluation, in the order of `eval_calls`.
+    pub eval_times: [Duration; 5],
     /// Largest violation of a constraint or bound at the returned point.
     pub primal_infeasibility: f64,
     /// Last dual infeasibility the solver reported (NaN where unknown).

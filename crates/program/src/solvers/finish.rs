@@ -101,6 +101,7 @@ pub(crate) fn finish(asm: &mut Assembly<'_>, mut raw: RawOutcome) -> Mathematica
         wall_time: raw.started.elapsed(),
         eval_time: asm.stats.time,
         eval_calls: asm.stats.calls,
+        eval_times: asm.stats.times,
         primal_infeasibility: worst,
         dual_infeasibility: raw.dual_infeasibility,
         exact_hessian: raw.exact_hessian,
