@@ -26,6 +26,7 @@ pub mod pose;
 pub mod program;
 pub mod reference;
 pub mod scene;
+pub mod small_lp;
 pub mod smooth;
 pub mod solver;
 pub mod static_run;

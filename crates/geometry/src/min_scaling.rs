@@ -105,12 +105,13 @@ pub fn min_scaling(
     poly_j: &Polytope,
     q_j: &[f64; 6],
 ) -> Result<MinScaling> {
-    let (alpha, point) = min_scaling_lp(
-        poly_i,
-        &Pose::from_coordinates(q_i),
-        poly_j,
-        &Pose::from_coordinates(q_j),
-    )?;
+    let (pose_i, pose_j) = (Pose::from_coordinates(q_i), Pose::from_coordinates(q_j));
+    let (g, h, who) = lp_rows(poly_i, &pose_i, poly_j, &pose_j);
+    let small = crate::small_lp::solve_small_lp(&Vector4::new(0.0, 0.0, 0.0, 1.0), &g, &h);
+    let (alpha, point) = match &small {
+        Some(s) => (s.z[3], Vector3::new(s.z[0], s.z[1], s.z[2])),
+        None => min_scaling_clarabel(poly_i, &pose_i, poly_j, &pose_j)?,
+    };
     let mut q = SVector::<f64, 12>::zeros();
     for k in 0..6 {
         q[k] = q_i[k];
@@ -126,6 +127,9 @@ pub fn min_scaling(
         }
     }
     slacks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if small.is_some() {
+        slacks.clear(); // the simplex basis is the active set
+    }
     let mut active = Vec::with_capacity(4);
     let mut rows: Vec<Vector4<f64>> = Vec::new();
     for &(s, (body, k)) in &slacks {
@@ -156,6 +160,10 @@ pub fn min_scaling(
             }
         }
     }
+    if let Some(s) = &small {
+        active = s.active.iter().map(|&r| who[r]).collect();
+    }
+    let _ = &g;
     if active.len() < 4 {
         return Err(GeometryError::NoConvergence {
             solver: "minimum scaling derivative",
@@ -178,26 +186,57 @@ pub fn min_scaling(
     })
 }
 
-/// Only the LP: `(alpha, common point)`, poses given as [`Pose`]s.
+/// The LP rows `g_k . (x, alpha) <= h_k` of both bodies and which body
+/// and facet each row is.
+fn lp_rows(
+    poly_i: &Polytope,
+    pose_i: &Pose,
+    poly_j: &Polytope,
+    pose_j: &Pose,
+) -> (Vec<Vector4<f64>>, Vec<f64>, Vec<(usize, usize)>) {
+    let mut g = Vec::with_capacity(poly_i.num_facets() + poly_j.num_facets());
+    let mut h = Vec::with_capacity(g.capacity());
+    let mut who = Vec::with_capacity(g.capacity());
+    for (body, (poly, pose)) in [(poly_i, pose_i), (poly_j, pose_j)].into_iter().enumerate() {
+        let r: &Matrix3<f64> = pose.rotation_matrix();
+        let c = poly.interior_point().coords;
+        let p = r * c + pose.translation;
+        for (k, (a, b)) in poly.normals().iter().zip(poly.offsets()).enumerate() {
+            let aw = r * a;
+            let bt = b - a.dot(&c);
+            g.push(Vector4::new(aw.x, aw.y, aw.z, -bt));
+            h.push(aw.dot(&p));
+            who.push((body, k));
+        }
+    }
+    (g, h, who)
+}
+
+/// Only the LP: `(alpha, common point)`, poses given as [`Pose`]s. Solved
+/// by the dedicated simplex method of [`crate::small_lp`] (certified),
+/// else by clarabel.
 pub fn min_scaling_lp(
     poly_i: &Polytope,
     pose_i: &Pose,
     poly_j: &Polytope,
     pose_j: &Pose,
 ) -> Result<(f64, Vector3<f64>)> {
-    let mut g = Vec::new();
-    let mut h = Vec::new();
-    for (poly, pose) in [(poly_i, pose_i), (poly_j, pose_j)] {
-        let r: &Matrix3<f64> = pose.rotation_matrix();
-        let c = poly.interior_point().coords;
-        let p = r * c + pose.translation;
-        for (a, b) in poly.normals().iter().zip(poly.offsets()) {
-            let aw = r * a;
-            let bt = b - a.dot(&c);
-            g.push(vec![aw.x, aw.y, aw.z, -bt]);
-            h.push(aw.dot(&p));
-        }
+    let (g, h, _) = lp_rows(poly_i, pose_i, poly_j, pose_j);
+    if let Some(s) = crate::small_lp::solve_small_lp(&Vector4::new(0.0, 0.0, 0.0, 1.0), &g, &h) {
+        return Ok((s.z[3], Vector3::new(s.z[0], s.z[1], s.z[2])));
     }
+    min_scaling_clarabel(poly_i, pose_i, poly_j, pose_j)
+}
+
+/// The LP by clarabel (the reference for [`min_scaling_lp`]).
+pub fn min_scaling_clarabel(
+    poly_i: &Polytope,
+    pose_i: &Pose,
+    poly_j: &Polytope,
+    pose_j: &Pose,
+) -> Result<(f64, Vector3<f64>)> {
+    let (g, h, _) = lp_rows(poly_i, pose_i, poly_j, pose_j);
+    let g: Vec<Vec<f64>> = g.iter().map(|v| v.iter().copied().collect()).collect();
     let lp = solve_lp(&[0.0, 0.0, 0.0, 1.0], &g, &h, &[], &[], "minimum scaling")?;
     Ok((lp.x[3], Vector3::new(lp.x[0], lp.x[1], lp.x[2])))
 }

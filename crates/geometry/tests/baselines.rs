@@ -5,7 +5,7 @@ mod common;
 
 use common::scene;
 use mott_geometry::lp::solve_lp;
-use mott_geometry::min_scaling::{min_scaling, min_scaling_lp};
+use mott_geometry::min_scaling::{min_scaling, min_scaling_clarabel, min_scaling_lp};
 use mott_geometry::{Polytope, Pose, polytope_distance};
 use nalgebra::Vector3;
 
@@ -117,7 +117,7 @@ fn min_scaling_matches_lp_and_finite_differences() {
             "pair {p}: minimum scaling and distance agree on the sign"
         );
         // clarabel as an independent LP check of alpha
-        let (alpha, _) = min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).unwrap();
+        let (alpha, _) = min_scaling_clarabel(&a.polytope, &a.pose, &b.polytope, &b.pose).unwrap();
         assert!((alpha - r.alpha).abs() < 1e-8);
         let f = |q: &[f64; 12]| {
             let qi = [q[0], q[1], q[2], q[3], q[4], q[5]];
@@ -180,4 +180,34 @@ fn min_scaling_matches_lp_and_finite_differences() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("infeasible test LP"), "{e}");
+}
+
+#[test]
+fn dedicated_simplex_matches_clarabel_on_all_pairs() {
+    use mott_geometry::small_lp::solve_small_lp;
+    use nalgebra::Vector4;
+    let sc = scene();
+    for (p, [a, b]) in sc.pairs.iter().enumerate() {
+        let (fast, _) = min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).unwrap();
+        let (slow, _) = min_scaling_clarabel(&a.polytope, &a.pose, &b.polytope, &b.pose).unwrap();
+        assert!(
+            (fast - slow).abs() < 1e-8 * (1.0 + slow.abs()),
+            "pair {p}: simplex {fast} clarabel {slow}"
+        );
+    }
+    // the simplex itself answers (no clarabel fallback) on a plain LP
+    let g = [
+        Vector4::new(1.0, 0.0, 0.0, -1.0),
+        Vector4::new(-1.0, 0.0, 0.0, -1.0),
+        Vector4::new(0.0, 1.0, 0.0, -1.0),
+        Vector4::new(0.0, -1.0, 0.0, -1.0),
+        Vector4::new(0.0, 0.0, 1.0, -1.0),
+        Vector4::new(0.0, 0.0, -1.0, -1.0),
+    ];
+    let h = [1.0; 6]; // min alpha with |x|, |y|, |z| <= 1 + alpha: alpha = -1
+    let s = solve_small_lp(&Vector4::new(0.0, 0.0, 0.0, 1.0), &g, &h).expect("certified solution");
+    assert!(
+        (s.value + 1.0).abs() < 1e-12 && s.z.xyz().norm() < 1e-12,
+        "{s:?}"
+    );
 }
