@@ -50,8 +50,8 @@ pub struct MinScaling {
     pub active: [(usize, usize); 4],
     /// `d phi / d q`, `q = (x_i, y_i, z_i, roll_i, pitch_i, yaw_i, x_j, ..., yaw_j)`.
     pub gradient: SVector<f64, 12>,
-    /// `d^2 phi / d q^2`.
-    pub hessian: SMatrix<f64, 12, 12>,
+    /// `d^2 phi / d q^2` (when asked for: it costs about 20 times the gradient).
+    pub hessian: Option<SMatrix<f64, 12, 12>>,
 }
 
 /// One constraint row `a_w . x - alpha bt <= a_w . p` in terms of pose coordinates.
@@ -95,7 +95,8 @@ fn alpha_active<T: RealField + Copy + From<f64>>(
 }
 
 /// The minimum-scaling query for `poly_i` at pose coordinates `q_i` and
-/// `poly_j` at `q_j`, with derivatives. The LP is solved by clarabel.
+/// `poly_j` at `q_j`, with its gradient and Hessian. The LP is solved by
+/// the dedicated simplex method ([`crate::small_lp`]), else by clarabel.
 ///
 /// Errors: [`GeometryError::Lp`] if the LP fails, [`GeometryError::NoConvergence`]
 /// if the solution is degenerate (fewer than 4 independent active constraints).
@@ -104,6 +105,17 @@ pub fn min_scaling(
     q_i: &[f64; 6],
     poly_j: &Polytope,
     q_j: &[f64; 6],
+) -> Result<MinScaling> {
+    min_scaling_with(poly_i, q_i, poly_j, q_j, true)
+}
+
+/// [`min_scaling`], with the Hessian only if `with_hessian`.
+pub fn min_scaling_with(
+    poly_i: &Polytope,
+    q_i: &[f64; 6],
+    poly_j: &Polytope,
+    q_j: &[f64; 6],
+    with_hessian: bool,
 ) -> Result<MinScaling> {
     let (pose_i, pose_j) = (Pose::from_coordinates(q_i), Pose::from_coordinates(q_j));
     let (g, h, who) = lp_rows(poly_i, &pose_i, poly_j, &pose_j);
@@ -174,8 +186,13 @@ pub fn min_scaling(
         });
     }
     let active = [active[0], active[1], active[2], active[3]];
-    let (a, grad, hess) = num_dual::hessian(|qq| alpha_active(poly_i, poly_j, &active, &qq), &q);
-    let _ = a;
+    let (grad, hess) = if with_hessian {
+        let (_, g, h) = num_dual::hessian(|qq| alpha_active(poly_i, poly_j, &active, &qq), &q);
+        (g, Some(h))
+    } else {
+        let (_, g) = num_dual::gradient(|qq| alpha_active(poly_i, poly_j, &active, &qq), &q);
+        (g, None)
+    };
     Ok(MinScaling {
         alpha,
         phi: alpha - 1.0,

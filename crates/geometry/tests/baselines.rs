@@ -163,7 +163,7 @@ fn min_scaling_matches_lp_and_finite_differences() {
             if gp.active == r.active && gm.active == r.active {
                 let col = (gp.gradient - gm.gradient) / (2.0 * h);
                 assert!(
-                    (col - r.hessian.column(k)).norm() < 1e-4 * (1.0 + col.norm()),
+                    (col - r.hessian.unwrap().column(k)).norm() < 1e-4 * (1.0 + col.norm()),
                     "pair {p}: Hessian column {k}"
                 );
             }
