@@ -198,7 +198,7 @@ fn kkt_support<B: SmoothConvex + ?Sized>(
 ) -> Option<Vector3<f64>> {
     let size = body.size().max(1e-300);
     let nn = n.norm();
-    if !(nn > 0.0) {
+    if nn.is_nan() || nn <= 0.0 {
         return None;
     }
     let u = n / nn;

@@ -20,6 +20,9 @@
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
+/// `(g, grad g, Hessian of g)` at a point.
+pub type Evaluation = (f64, Vector3<f64>, Matrix3<f64>);
+
 /// A smooth convex body `{x : g(x) <= 0}` in its own frame.
 pub trait SmoothConvex {
     /// `g(x)`, negative inside, zero on the surface.

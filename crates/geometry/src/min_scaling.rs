@@ -203,14 +203,12 @@ pub fn min_scaling_with(
     })
 }
 
+/// Rows, right-hand sides and (body, facet) of each row.
+type LpRows = (Vec<Vector4<f64>>, Vec<f64>, Vec<(usize, usize)>);
+
 /// The LP rows `g_k . (x, alpha) <= h_k` of both bodies and which body
 /// and facet each row is.
-fn lp_rows(
-    poly_i: &Polytope,
-    pose_i: &Pose,
-    poly_j: &Polytope,
-    pose_j: &Pose,
-) -> (Vec<Vector4<f64>>, Vec<f64>, Vec<(usize, usize)>) {
+fn lp_rows(poly_i: &Polytope, pose_i: &Pose, poly_j: &Polytope, pose_j: &Pose) -> LpRows {
     let mut g = Vec::with_capacity(poly_i.num_facets() + poly_j.num_facets());
     let mut h = Vec::with_capacity(g.capacity());
     let mut who = Vec::with_capacity(g.capacity());

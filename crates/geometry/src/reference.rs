@@ -51,6 +51,9 @@ pub struct ReferenceDistance {
     pub point_j: Point3<f64>,
 }
 
+/// `F(a)`, both support points and the summed support sensitivities.
+type Probe = (f64, Vector3<f64>, Vector3<f64>, Matrix3<f64>);
+
 struct Side<'a, B: ?Sized> {
     body: &'a B,
     pose: &'a Pose,
@@ -147,14 +150,12 @@ where
         body: body_j,
         pose: pose_j,
     };
-    let eval_w = |n: &Vector3<f64>,
-                  wi: Option<Vector3<f64>>,
-                  wj: Option<Vector3<f64>>|
-     -> Result<(f64, Vector3<f64>, Vector3<f64>, Matrix3<f64>)> {
-        let (xi, hi, mi) = si.support(n, wi)?;
-        let (xj, hj, mj) = sj.support(&(-n), wj)?;
-        Ok((-hi - hj, xi, xj, mi + mj))
-    };
+    let eval_w =
+        |n: &Vector3<f64>, wi: Option<Vector3<f64>>, wj: Option<Vector3<f64>>| -> Result<Probe> {
+            let (xi, hi, mi) = si.support(n, wi)?;
+            let (xj, hj, mj) = sj.support(&(-n), wj)?;
+            Ok((-hi - hj, xi, xj, mi + mj))
+        };
     let eval = |n: &Vector3<f64>| eval_w(n, None, None);
     let cands: Vec<Vector3<f64>> = cands
         .iter()

@@ -228,7 +228,7 @@ impl SmoothPolytope {
         let (x, f) = sp.minimize_norm(poly.interior_point().coords);
         sp.deepest = Point3::from(x);
         sp.min_norm = f;
-        if !(f < 1.0 - 1e-9) {
+        if f.is_nan() || f >= 1.0 - 1e-9 {
             return Err(GeometryError::EmptySmoothedSet {
                 smoothing: smoothing.name(),
                 rho,
@@ -314,7 +314,7 @@ impl SmoothPolytope {
                 dx *= cap / dx.norm();
             }
             let dec = -gr.dot(&dx);
-            if !(dec > 1e-15) {
+            if dec.is_nan() || dec <= 1e-15 {
                 break;
             }
             let mut s = 1.0;

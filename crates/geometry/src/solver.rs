@@ -452,20 +452,19 @@ where
     A: SmoothConvex + ?Sized,
     B: SmoothConvex + ?Sized,
 {
-    let radii = |b: &dyn Fn(&Vector3<f64>) -> (f64, Vector3<f64>, nalgebra::Matrix3<f64>),
-                 u: &Vector3<f64>,
-                 p: &Pose| {
-        let (_, dg, h) = b(u);
-        let b1 = p.inverse_transform_vector(e1);
-        let b2 = p.inverse_transform_vector(e2);
-        let k = nalgebra::Matrix2::new(
-            b1.dot(&(h * b1)),
-            b1.dot(&(h * b2)),
-            b2.dot(&(h * b1)),
-            b2.dot(&(h * b2)),
-        ) / dg.norm();
-        ((k + k.transpose()) * 0.5).try_inverse()
-    };
+    let radii =
+        |b: &dyn Fn(&Vector3<f64>) -> crate::convex::Evaluation, u: &Vector3<f64>, p: &Pose| {
+            let (_, dg, h) = b(u);
+            let b1 = p.inverse_transform_vector(e1);
+            let b2 = p.inverse_transform_vector(e2);
+            let k = nalgebra::Matrix2::new(
+                b1.dot(&(h * b1)),
+                b1.dot(&(h * b2)),
+                b2.dot(&(h * b1)),
+                b2.dot(&(h * b2)),
+            ) / dg.norm();
+            ((k + k.transpose()) * 0.5).try_inverse()
+        };
     let ri = radii(&|u| bi.evaluate(u), &z.u_i, pi)?;
     let rj = radii(&|u| bj.evaluate(u), &z.u_j, pj)?;
     let h = -(ri + rj) - nalgebra::Matrix2::identity() * z.phi;
