@@ -3,13 +3,41 @@
 //!
 //! The crate follows the paper "Analytic Conditions for Differentiable
 //! Collision Detection in Trajectory Optimization" (Jaitly et al., IROS
-//! 2025). One module per object or query:
+//! 2025): two convex bodies `{g_i <= 0}`, `{g_j <= 0}` touch after an
+//! offset `phi a` (`|a| = 1`) at points `x_i`, `x_j` with opposite normals
+//! and `x_j - x_i = phi a`; the smallest such `phi` (the Minimum Offset To
+//! Touch) is the signed distance. Polytopes are made smooth by a
+//! superquadric in the slacks `y = A x - b` scaled by the widths `ybar`
+//! with exponent `2 rho`. One module per object or query:
 //!
 //! - [`pose`]: rigid poses, roll-pitch-yaw.
 //! - [`polytope`]: validated H-representations with vertices.
 //! - [`convex`]: the smooth convex body interface `g(x) <= 0`.
-//! - [`ellipsoid`]: spheres and ellipsoids.
-//! - [`distance`]: exact signed distance of two polytopes (ground truth).
+//! - [`ellipsoid`]: spheres and ellipsoids (MOTT is exact on them).
+//! - [`smooth`]: the paper's superquadric smoothing and the one-sided one,
+//!   `ybar` by LP, the known error (insets).
+//! - [`distance`]: exact signed distance of two polytopes (ground truth, parry).
+//! - [`mott`]: the MOTT equations (literal and full-rank), uniqueness.
+//! - [`solver`]: the dedicated MOTT solver (Newton, warm-startable).
+//! - [`program`]: the MOTT equations as `mott-program` constraints; the Ipopt query.
+//! - [`reference`]: a slow but certain distance of two smooth bodies.
+//! - [`barrier`]: certain support points and projections on one body.
+//! - [`min_scaling`], [`small_lp`], [`lp`]: the DCOL-style baseline and its LPs.
+//! - [`scene`], [`static_run`]: the static scene file and its runner.
+//!
+//! ```
+//! use mott_geometry::{MottSolver, Polytope, Pose, SmoothPolytope, Smoothing, polytope_distance};
+//! use nalgebra::Vector3;
+//! let boxy = Polytope::cuboid(Vector3::new(0.2, 0.1, 0.1))?;
+//! let (pi, pj) = (Pose::identity(), Pose::from_xyz_rpy(0.6, 0.05, 0.0, 0.0, 0.0, 0.4));
+//! let exact = polytope_distance(&boxy, &pi, &boxy, &pj)?;
+//! let s = SmoothPolytope::new(&boxy, 3, Smoothing::OneSided)?;
+//! let mott = MottSolver::default().query(&s, &pi, &s, &pj)?;
+//! // an inner approximation: MOTT overestimates, by at most the two insets
+//! let h = s.inset()?;
+//! assert!(mott.phi >= exact.phi && mott.phi - exact.phi <= 2.0 * h + 1e-9);
+//! # Ok::<(), mott_geometry::GeometryError>(())
+//! ```
 
 #![forbid(unsafe_code)]
 

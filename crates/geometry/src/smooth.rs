@@ -13,22 +13,26 @@
 //!
 //! Because `s` reaches `-1` on the far side, the opposite facet counts as
 //! much as the near one: a box face moves in by the factor `2^(-1/(2 rho))`.
-//! The second smoothing of this crate is one-sided:
+//! The second smoothing of this crate is one-sided, with a steeper exponent:
 //!
 //! ```text
 //!     OneSided:  t_k = 1 + y_k / ybar_k     (in [0, 1] on the polytope)
-//!                || t ||_{6 rho}^{6 rho} = sum_k t_k^{6 rho} <= 1
+//!                || t ||_N^N = sum_k t_k^N <= 1,   N = 6 rho + 2
 //! ```
 //!
-//! Far facets contribute about nothing (`t` near 0 there), so faces barely
-//! move (a box face by `< 0.01` of its half-width at rho 1); the exponent
-//! `6 rho` sets the same corner rounding scale as the paper's `2 rho` on a
-//! scale of `ybar / 2` would with `ybar/3`: its surface is 1.5 times as
-//! steep as the paper's at a face (`d t^N / dy = 6 rho / ybar` against
-//! `4 rho / ybar`). Both sets are inside the polytope (outside it some
-//! `y_k > 0`, so that term alone exceeds 1), convex (a norm of an affine
-//! map) and strictly convex (the facet normals span space), with
-//! infinitely smooth boundaries.
+//! Far facets contribute about nothing (`t` is near 0 on the far side), so
+//! faces barely move (a box face by 0.4 % of its half-width at rho 1). The
+//! corners are what costs: `m` facets meeting at a vertex pull it in by
+//! about `ybar log(m) / N` along each normal, against the paper's
+//! `ybar log(2 m) / (4 rho)`; with `t` one-sided the exponent must be at
+//! least about `5 rho` to halve that, and `6 rho + 2` halves the paper's
+//! median error on the static pairs at every rho 1..9 (the `+ 2` is for
+//! rho 1). The price is a steeper surface: `d t^N / dy = (6 rho + 2) / ybar`
+//! at a face against the paper's `4 rho / ybar`, i.e. curvature about
+//! 1.5-2 times the paper's at equal rho. Both sets are inside the polytope
+//! (outside it some `y_k > 0`, so that term alone exceeds 1), convex (a
+//! norm of an affine map) and strictly convex (the facet normals span
+//! space), with infinitely smooth boundaries.
 //!
 //! `g`: the raw `sum s^(2 rho) - 1` is badly scaled at high rho (its
 //! gradient is `~2 rho` on the surface and grows like `|s|^(2 rho - 1)`
@@ -81,7 +85,7 @@ pub enum Smoothing {
     /// The paper's `sum (2 y / ybar + 1)^(2 rho) <= 1`.
     #[default]
     Paper,
-    /// This crate's one-sided `sum (1 + y / ybar)^(6 rho) <= 1`.
+    /// This crate's one-sided `sum (1 + y / ybar)^(6 rho + 2) <= 1`.
     OneSided,
 }
 
