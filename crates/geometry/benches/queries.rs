@@ -156,6 +156,28 @@ fn main() {
                 &format!("rho {rho} {:<9} dedicated MOTT (warm start)", sm.name()),
                 &mut warm,
             );
+            if sm == Smoothing::Paper && rho == 3 {
+                let (mut lit, mut ok, mut n) = (Vec::new(), 0, 0);
+                for (p, [a, b]) in scene.pairs.iter().enumerate() {
+                    if quick && p % 10 != 0 {
+                        continue;
+                    }
+                    let si = SmoothPolytope::new(&a.polytope, rho, sm).expect("smooth");
+                    let sj = SmoothPolytope::new(&b.polytope, rho, sm).expect("smooth");
+                    let fast = solver.query(&si, &a.pose, &sj, &b.pose).expect("solve");
+                    let t = Instant::now();
+                    let r = program::ipopt_query(&si, &a.pose, &sj, &b.pose, true);
+                    lit.push(t.elapsed().as_secs_f64() * 1e6);
+                    n += 1;
+                    if r.is_ok_and(|s| (s.phi - fast.phi).abs() < 1e-6) {
+                        ok += 1;
+                    }
+                }
+                summary(
+                    &format!("rho 3 paper     Ipopt MOTT (literal), {ok}/{n} right"),
+                    &mut lit,
+                );
+            }
             if !ipopt.is_empty() {
                 summary(
                     &format!("rho {rho} {:<9} Ipopt MOTT (full rank)", sm.name()),
