@@ -1,1 +1,5 @@
-//! Collision-aware trajectory optimization. (Being written: see issue 5.)
+//! Collision-aware trajectory optimization with MOTT constraints (issue 5,
+//! being written).
+
+pub mod report;
+pub use report::SolveReport;

@@ -1,0 +1,134 @@
+//! The JSON report of a trajectory solve: what `mott solve --json` prints,
+//! what `mott solve --out DIR` saves as `result.json`, and what `mott
+//! render` reads back. The schema is documented in `docs/cli.md`; fields
+//! are only ever added.
+//!
+//! Everything needed to draw the result is inside: each body's exact
+//! polytope (body-frame vertices and faces) and its world pose at every
+//! knot, so a reader needs no scene file, URDF or kinematics.
+
+use serde::{Deserialize, Serialize};
+
+/// A world pose: translation and row-major 3x3 rotation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseJson {
+    /// Translation (m).
+    pub translation: [f64; 3],
+    /// Rotation matrix, rows.
+    pub rotation: [[f64; 3]; 3],
+}
+
+/// What a body is in the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyKindJson {
+    /// A free-flying body (6 coordinates).
+    Free,
+    /// A body that does not move.
+    Static,
+    /// A collision body of a robot link.
+    RobotLink,
+}
+
+/// One collision body: its exact polytope and where it is at every knot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodyJson {
+    /// The body's name (`book`, `left_hand`, ...).
+    pub name: String,
+    /// Free, static or robot link.
+    pub kind: BodyKindJson,
+    /// Vertices of the exact polytope in the body frame (m).
+    pub vertices: Vec<[f64; 3]>,
+    /// Faces: vertex indices of each facet, counter-clockwise seen from
+    /// outside.
+    pub faces: Vec<Vec<usize>>,
+    /// The world pose of the body frame at every knot.
+    pub poses: Vec<PoseJson>,
+    /// The largest distance from a point of the polytope to its smoothed
+    /// set (m): the margin the safe mode adds per body.
+    pub inset: f64,
+}
+
+/// Clearances of one collision pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairJson {
+    /// `"a-b"`.
+    pub name: String,
+    /// First body (index into `bodies`).
+    pub body_a: usize,
+    /// Second body.
+    pub body_b: usize,
+    /// Exact signed distance of the polytopes at every knot (m; negative:
+    /// penetration depth).
+    pub clearance: Vec<f64>,
+    /// The offset `phi` the solver found at every knot (smoothed sets; for
+    /// `dcol` the scaling `alpha - 1`).
+    pub phi: Vec<f64>,
+    /// Smallest exact signed distance along each segment between knots
+    /// (`knots - 1` entries).
+    pub segment_min: Vec<f64>,
+    /// True when every segment of this pair is certified collision-free by
+    /// conservative advancement (not only sampled).
+    pub certified: bool,
+}
+
+/// One solver iteration, for convergence plots.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationJson {
+    /// Iteration number.
+    pub iteration: usize,
+    /// Objective.
+    pub objective: f64,
+    /// Primal infeasibility.
+    pub primal_infeasibility: f64,
+    /// Dual infeasibility.
+    pub dual_infeasibility: f64,
+    /// Which solve of the safe-mode sequence (0 = first).
+    pub round: usize,
+}
+
+/// The report of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveReport {
+    /// The scene's name.
+    pub scene: String,
+    /// `mott`, `mott-literal` or `dcol`.
+    pub method: String,
+    /// The superquadric exponent.
+    pub rho: u32,
+    /// The smoothing (`paper` or `one-sided`).
+    pub smoothing: String,
+    /// Whether the safe mode was on.
+    pub safe: bool,
+    /// True when the solver converged and (in safe mode) the exact
+    /// clearance is non-negative everywhere.
+    pub success: bool,
+    /// The solver's status of the last solve.
+    pub status: String,
+    /// Why it failed, if it did.
+    pub failure: Option<String>,
+    /// Wall time of the whole solve (set-up, every safe-mode round,
+    /// verification), ms.
+    pub solve_ms: f64,
+    /// Solver iterations, summed over rounds.
+    pub iterations: usize,
+    /// Safe-mode rounds (1 when no repair was needed).
+    pub rounds: usize,
+    /// The final objective.
+    pub cost: f64,
+    /// Smallest exact clearance over all pairs, knots and segments (m).
+    pub min_exact_clearance: f64,
+    /// Smallest exact clearance over the knots only (m).
+    pub min_knot_clearance: f64,
+    /// Names of the configuration coordinates (`book.x` .. `book.yaw`, URDF
+    /// joint names).
+    pub variables: Vec<String>,
+    /// One list of values per knot, in the order of `variables`.
+    pub trajectory: Vec<Vec<f64>>,
+    /// Every collision body.
+    pub bodies: Vec<BodyJson>,
+    /// Every collision pair with its clearances.
+    pub pairs: Vec<PairJson>,
+    /// The solver's iterations (all rounds).
+    pub convergence: Vec<IterationJson>,
+}
