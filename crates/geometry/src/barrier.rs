@@ -313,6 +313,86 @@ pub fn project<B: SmoothConvex + ?Sized>(
     if body.value(v) <= 0.0 {
         return Ok((*v, 0.0));
     }
+    // fast path: Newton on the KKT system from the surface point toward v,
+    // accepted with a KKT certificate (global for a convex body)
+    if let Some(x) = kkt_project(body, v, surface_toward(body, v)) {
+        return Ok((x, (x - v).norm()));
+    }
+    let (xb, _) = project_barrier(body, v)?;
+    match kkt_project(body, v, xb) {
+        Some(x) => Ok((x, (x - v).norm())),
+        None => Err(GeometryError::NoConvergence {
+            solver: "projection",
+            reason: format!("no KKT point verified for the point {:?}", [v.x, v.y, v.z]),
+        }),
+    }
+}
+
+/// Newton on `x - v + mu grad g(x) = 0, g(x) = 0` from `x0`; `Some` only
+/// with a certificate (`mu >= 0`, residuals at round-off level).
+fn kkt_project<B: SmoothConvex + ?Sized>(
+    body: &B,
+    v: &Vector3<f64>,
+    x0: Vector3<f64>,
+) -> Option<Vector3<f64>> {
+    let size = body.size().max(1e-300);
+    let mut x = x0;
+    let (_, dg0, _) = body.evaluate(&x);
+    let mut mu = ((v - x).dot(&dg0) / dg0.norm_squared().max(1e-300)).max(0.0);
+    let resid = |x: &Vector3<f64>, mu: f64| -> (Vector4<f64>, f64) {
+        let (g, dg, _) = body.evaluate(x);
+        let r = x - v + dg * mu;
+        let q = Vector4::new(r.x, r.y, r.z, g);
+        (q, q.norm_squared())
+    };
+    let (mut r, mut m) = resid(&x, mu);
+    for _ in 0..60 {
+        if m < 1e-32 * size * size {
+            break;
+        }
+        let (_, dg, hg) = body.evaluate(&x);
+        let mut a = Matrix4::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() + hg * mu));
+        for i in 0..3 {
+            a[(i, 3)] = dg[i];
+            a[(3, i)] = dg[i];
+        }
+        let d = a.lu().solve(&(-r))?;
+        let mut st = 1.0;
+        let mut ok = false;
+        for _ in 0..30 {
+            let xn = x + Vector3::new(d[0], d[1], d[2]) * st;
+            let mn = mu + d[3] * st;
+            let (rn, mm) = resid(&xn, mn);
+            if mm < (1.0 - 1e-4 * st) * m {
+                x = xn;
+                mu = mn;
+                r = rn;
+                m = mm;
+                ok = true;
+                break;
+            }
+            st *= 0.5;
+        }
+        if !ok {
+            break;
+        }
+    }
+    let (g, dg, _) = body.evaluate(&x);
+    let dist = (x - v).norm();
+    let ok = mu >= 0.0
+        && g.abs() <= 1e-12 * size
+        && (x - v + dg * mu).norm() <= 1e-10 * dist.max(1e-12 * size)
+        && x.iter().all(|c| c.is_finite());
+    ok.then_some(x)
+}
+
+/// The projection by the barrier method (slow; polished by Newton).
+fn project_barrier<B: SmoothConvex + ?Sized>(
+    body: &B,
+    v: &Vector3<f64>,
+) -> Result<(Vector3<f64>, f64)> {
     let vv = *v;
     let (mut x, _) = barrier_minimize(
         body,

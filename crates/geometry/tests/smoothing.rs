@@ -230,3 +230,22 @@ fn bad_inputs_are_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn insets_exist_for_every_static_body() {
+    let sc = scene();
+    for (p, pair) in sc.pairs.iter().enumerate() {
+        for b in pair {
+            for sm in [Smoothing::Paper, Smoothing::OneSided] {
+                let s = SmoothPolytope::new(&b.polytope, 3, sm).unwrap();
+                let h = s.inset().unwrap_or_else(|e| panic!("pair {p}: {e}"));
+                let f = s.face_insets().unwrap().into_iter().fold(0.0, f64::max);
+                // a vertex on facet k is at least the face inset of k away
+                assert!(
+                    h >= f - 1e-12 && h < b.polytope.radius(),
+                    "pair {p}: h {h} face {f}"
+                );
+            }
+        }
+    }
+}
