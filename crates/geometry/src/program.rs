@@ -124,6 +124,61 @@ impl<A: GenericShape + Send + Sync, B: GenericShape + Send + Sync> Differentiabl
     }
 }
 
+/// The full-rank MOTT equations with the poses as unknowns, for
+/// trajectory optimization: inputs `(q_i, q_j, z)` (24: each `q` is
+/// `[x, y, z, roll, pitch, yaw]`, `R = Rz Ry Rx`, then the 12 unknowns of
+/// [`FullRankMott`]), or `(q_i, z)` (18) when `fixed_j` gives body `j`'s
+/// pose (a static obstacle). Outputs: the same 12 equations. Exact
+/// Jacobian and Hessian through [`AutoDiff`].
+#[derive(Debug, Clone)]
+pub struct PosedFullRankMott<A, B> {
+    /// Body `i` (body frame).
+    pub body_i: A,
+    /// Body `j`.
+    pub body_j: B,
+    /// Body `j`'s fixed pose, if it is not a variable.
+    pub fixed_j: Option<Pose>,
+}
+
+impl<A: GenericShape + Send + Sync, B: GenericShape + Send + Sync> DifferentiableFunction
+    for PosedFullRankMott<A, B>
+{
+    fn num_inputs(&self) -> usize {
+        if self.fixed_j.is_some() { 18 } else { 24 }
+    }
+    fn num_outputs(&self) -> usize {
+        12
+    }
+    fn eval<T: Scalar>(&self, w: &[T], y: &mut [T]) {
+        let ri: Matrix3<T> = crate::pose::rpy_rotation(w[3], w[4], w[5]);
+        let ti = Vector3::new(w[0], w[1], w[2]);
+        let (rj, tj, off): (Matrix3<T>, Vector3<T>, usize) = match &self.fixed_j {
+            Some(p) => (mat(p.rotation_matrix()), vec3(&p.translation), 6),
+            None => (
+                crate::pose::rpy_rotation(w[9], w[10], w[11]),
+                Vector3::new(w[6], w[7], w[8]),
+                12,
+            ),
+        };
+        let z = &w[off..];
+        let ui = Vector3::new(z[0], z[1], z[2]);
+        let uj = Vector3::new(z[3], z[4], z[5]);
+        let a = Vector3::new(z[6], z[7], z[8]);
+        let (phi, li, lj) = (z[9], z[10], z[11]);
+        let r1 = ri * self.body_i.gradient_t(&ui) - a * li;
+        let r2 = rj * self.body_j.gradient_t(&uj) + a * lj;
+        let r4 = (rj * uj + tj) - (ri * ui + ti) - a * phi;
+        for k in 0..3 {
+            y[k] = r1[k];
+            y[3 + k] = r2[k];
+            y[7 + k] = r4[k];
+        }
+        y[6] = (a.norm_squared() - T::one()) * 0.5;
+        y[10] = self.body_i.value_t(&ui);
+        y[11] = self.body_j.value_t(&uj);
+    }
+}
+
 /// The uniqueness condition `(c_j - c_i) . R_i grad g_i(u_i)` on `u_i` (>= 0).
 #[derive(Debug, Clone)]
 pub struct UniquenessMott<A> {

@@ -307,3 +307,47 @@ fn static_runner_subset() {
         }
     }
 }
+
+#[test]
+fn posed_mott_constraints_have_exact_derivatives() {
+    use mott_program::derivative_check::check_derivatives;
+    let sc = scene();
+    let [a, b] = &sc.pairs[5];
+    let si = SmoothPolytope::new(&a.polytope, 3, Smoothing::OneSided).unwrap();
+    let sj = SmoothPolytope::new(&b.polytope, 3, Smoothing::Paper).unwrap();
+    let sol = MottSolver::default()
+        .query(&si, &a.pose, &sj, &b.pose)
+        .unwrap();
+    let (qi, qj) = (a.pose.to_coordinates(), b.pose.to_coordinates());
+    let z = sol.unknowns.to_vector();
+    let mut w: Vec<f64> = qi.iter().chain(qj.iter()).copied().collect();
+    w.extend(z.iter());
+    let f = mott_program::AutoDiff::new(program::PosedFullRankMott {
+        body_i: si.clone(),
+        body_j: sj.clone(),
+        fixed_j: None,
+    });
+    // at the solution the equations hold with the poses as variables
+    let mut y = vec![0.0; 12];
+    mott_program::Evaluator::eval(&f, &w, &mut y).unwrap();
+    assert!(y.iter().all(|v| v.abs() < 1e-10), "{y:?}");
+    let lambda: Vec<f64> = (0..12).map(|k| 0.3 + 0.1 * k as f64).collect();
+    let rep = check_derivatives(&f, &w, &lambda).unwrap();
+    assert!(
+        rep.passes(1e-5),
+        "{:?} {:?}",
+        rep.max_jacobian_error,
+        rep.max_hessian_error
+    );
+    // fixed j: 18 inputs
+    let g = mott_program::AutoDiff::new(program::PosedFullRankMott {
+        body_i: si,
+        body_j: sj,
+        fixed_j: Some(b.pose),
+    });
+    let mut w2: Vec<f64> = qi.to_vec();
+    w2.extend(z.iter());
+    mott_program::Evaluator::eval(&g, &w2, &mut y).unwrap();
+    assert!(y.iter().all(|v| v.abs() < 1e-10));
+    assert!(check_derivatives(&g, &w2, &lambda).unwrap().passes(1e-5));
+}
