@@ -44,7 +44,11 @@ pub fn run(args: Args) -> super::CmdResult {
     };
     let scene = StaticScene::load(&path)?;
     let opts = StaticOptions {
-        rho: if args.rho.is_empty() { scene.rho.clone() } else { args.rho.clone() },
+        rho: if args.rho.is_empty() {
+            scene.rho.clone()
+        } else {
+            args.rho.clone()
+        },
         ipopt: !args.no_ipopt,
         records: args.pairs,
         limit: args.limit,
@@ -52,12 +56,18 @@ pub fn run(args: Args) -> super::CmdResult {
     let report = run_static(&scene, &opts)?;
     if args.json {
         let mut out = serde_json::Map::new();
-        out.insert("scene".into(), serde_json::Value::String(path.display().to_string()));
+        out.insert(
+            "scene".into(),
+            serde_json::Value::String(path.display().to_string()),
+        );
         out.insert("summaries".into(), serde_json::to_value(&report.summaries)?);
         if args.pairs {
             out.insert("pairs".into(), serde_json::to_value(&report.records)?);
         }
-        println!("{}", serde_json::to_string_pretty(&serde_json::Value::Object(out))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::Value::Object(out))?
+        );
     } else {
         println!(
             "static scene: {} pairs from {} (times: mean per pair; errors on non-penetrating pairs)",
