@@ -351,3 +351,31 @@ fn posed_mott_constraints_have_exact_derivatives() {
     assert!(y.iter().all(|v| v.abs() < 1e-10));
     assert!(check_derivatives(&g, &w2, &lambda).unwrap().passes(1e-5));
 }
+
+#[test]
+fn paper_smoothing_of_a_box_at_rho_1_is_an_ellipsoid() {
+    // sum_k (2 y_k / ybar_k + 1)^2 <= 1 for the box -h <= x <= h is
+    // 2 |x / h|^2 <= 1: the ellipsoid of semi-axes h / sqrt 2. An
+    // independent check of the construction, ybar and the solver.
+    let sc = scene();
+    let solver = MottSolver::default();
+    for (p, [a, b]) in sc.pairs.iter().enumerate().take(60) {
+        let ell = |poly: &mott_geometry::Polytope| {
+            let h = Vector3::new(poly.offsets()[0], poly.offsets()[1], poly.offsets()[2]);
+            Ellipsoid::new(Point3::origin(), Rotation3::identity(), h / 2f64.sqrt()).unwrap()
+        };
+        let (ei, ej) = (ell(&a.polytope), ell(&b.polytope));
+        let si = SmoothPolytope::new(&a.polytope, 1, Smoothing::Paper).unwrap();
+        let sj = SmoothPolytope::new(&b.polytope, 1, Smoothing::Paper).unwrap();
+        let s = solver.query(&si, &a.pose, &sj, &b.pose).unwrap();
+        let e = solver.solve(&ei, &a.pose, &ej, &b.pose, Some(&s)).unwrap();
+        let e0 = solver.solve(&ei, &a.pose, &ej, &b.pose, None).unwrap();
+        assert!(
+            (s.phi - e.phi).abs() < 1e-9 && (e0.phi - e.phi).abs() < 1e-9,
+            "pair {p}: {} vs ellipsoids {} / {}",
+            s.phi,
+            e.phi,
+            e0.phi
+        );
+    }
+}
