@@ -159,34 +159,39 @@ pub fn support<B: SmoothConvex + ?Sized>(
 /// A point of the surface on the segment from the interior point to `p`
 /// (`p` itself if it is inside).
 pub(crate) fn surface_toward<B: SmoothConvex + ?Sized>(body: &B, p: &Vector3<f64>) -> Vector3<f64> {
+    surface_toward_steps(body, p, 40)
+}
+
+/// [`surface_toward`] with at most `steps` Newton steps along the segment.
+/// `g` is convex along it, negative at the interior point and positive at
+/// `p`, so Newton from `p` decreases monotonically to the surface (the
+/// tangent of a convex function lies below it: no overshoot).
+pub(crate) fn surface_toward_steps<B: SmoothConvex + ?Sized>(
+    body: &B,
+    p: &Vector3<f64>,
+    steps: usize,
+) -> Vector3<f64> {
     let c = body.interior_point().coords;
-    if body.value(p) <= 0.0 {
-        return *p;
-    }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    // g is convex along the segment, negative at 0, positive at 1: bisect a few
-    // times, then Newton (monotone from the right side)
-    for _ in 0..8 {
-        let mid = 0.5 * (lo + hi);
-        if body.value(&(c + (p - c) * mid)) <= 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let mut s = hi;
-    for _ in 0..20 {
+    let mut s = 1.0;
+    for _ in 0..steps {
         let x = c + (p - c) * s;
         let (g, dg, _) = body.evaluate(&x);
+        if g <= 0.0 {
+            break;
+        }
         let d = dg.dot(&(p - c));
-        if d <= 0.0 || g.abs() < 1e-15 {
+        if d <= 0.0 {
             break;
         }
         let sn = s - g / d;
-        if !(sn > lo && sn <= hi) {
+        if !(sn > 0.0 && sn < s) {
             break;
         }
+        let done = s - sn < 1e-13 * s;
         s = sn;
+        if done {
+            break;
+        }
     }
     c + (p - c) * s
 }

@@ -112,8 +112,10 @@ impl MottSolver {
     ) -> Result<MottSolution> {
         let d = polytope_distance(si.polytope(), pi, sj.polytope(), pj)?;
         // cheapest start: the polytope witness points pulled onto the smoothed surfaces
-        let ui = barrier::surface_toward(si, &pi.inverse_transform_point(&d.point_i).coords);
-        let uj = barrier::surface_toward(sj, &pj.inverse_transform_point(&d.point_j).coords);
+        let ui =
+            barrier::surface_toward_steps(si, &pi.inverse_transform_point(&d.point_i).coords, 3);
+        let uj =
+            barrier::surface_toward_steps(sj, &pj.inverse_transform_point(&d.point_j).coords, 3);
         let a = d.normal;
         let xi = pi.transform_point(&Point3::from(ui));
         let xj = pj.transform_point(&Point3::from(uj));
