@@ -20,7 +20,7 @@
 //! - [`mott`]: the MOTT equations (literal and full-rank), uniqueness.
 //! - [`solver`]: the dedicated MOTT solver (Newton, warm-startable).
 //! - [`program`]: the MOTT equations as `mott-program` constraints; the Ipopt query.
-//! - [`reference`]: a slow but certain distance of two smooth bodies.
+//! - [`reference`](mod@reference): a slow but certain distance of two smooth bodies.
 //! - [`barrier`]: certain support points and projections on one body.
 //! - [`min_scaling`], [`small_lp`], [`lp`]: the DCOL-style baseline and its LPs.
 //! - [`scene`], [`static_run`]: the static scene file and its runner.

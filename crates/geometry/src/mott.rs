@@ -14,7 +14,7 @@
 //!
 //! with unit normals `n = grad g / |grad g|`: 11 equations. `|a| = 1` is
 //! imposed twice, so the Jacobian has rank 10 at every solution (LICQ
-//! fails): [`literal_residual`], [`literal_jacobian`].
+//! fails): [`literal_residual`], [`literal_residual_jacobian`].
 //!
 //! **Full-rank form**: unknowns `z = (u_i, u_j, a, phi, l_i, l_j)` (12;
 //! contact points in body frames, `a` in the world)
