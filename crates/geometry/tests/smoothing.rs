@@ -249,3 +249,38 @@ fn insets_exist_for_every_static_body() {
         }
     }
 }
+
+#[test]
+fn hull_of_a_mesh_like_point_cloud() {
+    // 300 points on an ellipsoid: a hull with hundreds of facets
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let pts: Vec<Point3<f64>> = (0..300)
+        .map(|_| {
+            let v =
+                random_in_box(&mut rng, &Vector3::repeat(-1.0), &Vector3::repeat(1.0)).normalize();
+            Point3::new(0.3 * v.x, 0.2 * v.y, 0.1 * v.z)
+        })
+        .collect();
+    let t = std::time::Instant::now();
+    let p = Polytope::from_vertices(&pts).unwrap();
+    assert!(
+        p.num_facets() > 200 && p.vertices().len() > 100,
+        "{} facets",
+        p.num_facets()
+    );
+    for v in &pts {
+        assert!(p.contains(v, 1e-9));
+    }
+    let yb = ybar_by_vertices(&p);
+    let s = SmoothPolytope::with_ybar(&p, yb.clone(), 3, Smoothing::OneSided).unwrap();
+    let h = s.inset().unwrap();
+    let paper = SmoothPolytope::with_ybar(&p, yb, 3, Smoothing::Paper).map(|s| s.inset().unwrap());
+    eprintln!(
+        "{} facets: inset one-sided {h:.4} m, paper {paper:?}",
+        p.num_facets()
+    );
+    // many facets meet near every surface point: both smoothings shrink a
+    // lot (known limitation); the one-sided one less
+    assert!(paper.is_err() || h < paper.unwrap());
+    assert!(t.elapsed().as_secs_f64() < 20.0);
+}
