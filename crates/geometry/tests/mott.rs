@@ -379,3 +379,53 @@ fn paper_smoothing_of_a_box_at_rho_1_is_an_ellipsoid() {
         );
     }
 }
+
+#[test]
+fn warm_start_follows_a_moving_pair() {
+    // a body moving through and out of its neighbour: each solve warm-started
+    // from the previous solution agrees with a cold solve
+    let sc = scene();
+    let [a, b] = &sc.pairs[3];
+    let si = SmoothPolytope::new(&a.polytope, 4, Smoothing::OneSided).unwrap();
+    let sj = SmoothPolytope::new(&b.polytope, 4, Smoothing::OneSided).unwrap();
+    let solver = MottSolver::default();
+    let ci = a.pose.transform_point(&a.polytope.interior_point());
+    let mut prev: Option<mott_geometry::MottSolution> = None;
+    let (mut warm_it, mut n) = (0, 0);
+    for k in 0..=40 {
+        let s = k as f64 / 40.0;
+        let mut q = b.pose.to_coordinates();
+        for c in 0..3 {
+            q[c] = (1.0 - s) * q[c] + s * ci[c] + 0.02 * (s * 7.0).sin();
+        }
+        q[5] += 0.5 * s;
+        let pj = Pose::from_coordinates(&q);
+        let cold = solver.query(&si, &a.pose, &sj, &pj).unwrap();
+        let warm = solver.solve(&si, &a.pose, &sj, &pj, prev.as_ref()).unwrap();
+        let r = smooth_distance(&si, &a.pose, &sj, &pj, &[cold.normal, warm.normal]).unwrap();
+        eprintln!(
+            "step {k}: warm {} cold {} reference {}",
+            warm.phi, cold.phi, r.phi
+        );
+        assert!(mott::full_residual(&si, &a.pose, &sj, &pj, &warm.unknowns).norm() < 1e-10);
+        if cold.phi > 0.0 {
+            // apart, the solution is unique
+            assert!(
+                (cold.phi - warm.phi).abs() < 1e-9,
+                "step {k}: warm {} cold {}",
+                warm.phi,
+                cold.phi
+            );
+        } else {
+            // overlapping, both are local maxima of F, at most the global one
+            assert!(warm.phi <= r.phi + 1e-9 && cold.phi <= r.phi + 1e-9);
+        }
+        warm_it += warm.iterations;
+        n += 1;
+        prev = Some(warm);
+    }
+    assert!(
+        (warm_it as f64) / (n as f64) < 6.0,
+        "warm starts take {warm_it} iterations over {n} steps"
+    );
+}
