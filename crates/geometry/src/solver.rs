@@ -1,23 +1,32 @@
 //! The dedicated MOTT pair solver: damped Newton on the full-rank system.
 //!
-//! Method ([`MottSolver::solve`]):
+//! Method ([`MottSolver::query`], [`MottSolver::solve`]):
 //!
-//! 1. Initial direction `a`: a previous solution (warm start), else the
-//!    exact polytope witness normal from GJK/EPA ([`crate::polytope_distance`])
-//!    when both bodies are [`SmoothPolytope`]s, else the centre line.
-//! 2. Initial points: the support points `u_i` of body `i` along `R_i^T a`
-//!    and `u_j` of `j` along `-R_j^T a` (a few Newton steps each on one
-//!    body's KKT system), `l = |grad g|`, `phi = a . (x_j - x_i)`.
-//! 3. Newton on the 12 full-rank equations of [`crate::mott`] with a
+//! 1. Start: a previous solution (warm start: its 12 unknowns); else the
+//!    exact polytope witness points of GJK/EPA ([`crate::polytope_distance`])
+//!    pulled onto the smoothed surfaces by monotone Newton along the ray
+//!    from the interior point, `a` the witness normal, `l = |grad g|`,
+//!    `phi = a . (x_j - x_i)` (for two [`SmoothPolytope`]s); then, if
+//!    needed, the support points along the witness normal and along the
+//!    centre line.
+//! 2. Newton on the 12 full-rank equations of [`crate::mott`] with a
 //!    backtracking line search on `|r|^2` (the Jacobian is square and
-//!    non-singular at a solution), until `|r| <= tol`.
-//! 4. Acceptance: `l_i, l_j > 0` and the solution is the maximum of the
-//!    separating-axis function `F(a) = -h_i(a) - h_j(-a)` (negative
-//!    definite reduced Hessian), which excludes the spurious
-//!    maximum-offset solution; with [`MottOptions::uniqueness`] also the
-//!    paper's uniqueness condition. Otherwise the slow but certain
-//!    [`crate::reference::smooth_distance`] answers (counted in
-//!    [`MottSolution::fallback`]).
+//!    non-singular at a solution), until `|r| <= tol * size`.
+//! 3. Acceptance: `l_i, l_j > 0` and a local maximum of the
+//!    separating-axis function `F(a) = -h_i(a) - h_j(-a)` (its tangent
+//!    Hessian `-(K_i^-1 + K_j^-1) - phi I` negative definite, `K` the
+//!    surface curvatures: always so when apart), which excludes the
+//!    spurious maximum-offset solution; with [`MottOptions::uniqueness`]
+//!    also the paper's uniqueness condition. A saddle of `F` (overlapping
+//!    pairs only) is left along its ascent direction.
+//! 4. Otherwise the slow but certain [`crate::reference::smooth_distance`]
+//!    answers, polished by Newton ([`MottSolution::fallback`]; never needed
+//!    on the static scene).
+//!
+//! Apart, the answer is the distance (unique). Overlapping, it is the
+//! local maximum of `F` the start leads to: the global one (minus the
+//! penetration depth) from the GJK/EPA start on every static pair, while a
+//! warm start follows its own branch (continuity, for optimizers).
 //!
 //! ```
 //! use mott_geometry::{MottSolver, Polytope, Pose, SmoothPolytope, Smoothing};
