@@ -9,7 +9,10 @@
 //! - the Hessian of `lambda^T f` (lower triangle, symmetrized) against
 //!   central differences of `lambda^T J`.
 //!
-//! Errors are relative, `|a - b| / max(1, |b|)`.
+//! Differences are central and Richardson-extrapolated (steps `h` and
+//! `h/2`, error `O(h^4)`), so that strongly curved functions such as
+//! high-exponent superquadrics are checked to many digits. Errors are
+//! relative, `|a - b| / max(1, |b|)`.
 //!
 //! ```
 //! use mott_program::{AutoDiff, DifferentiableFunction, Scalar};
@@ -110,14 +113,23 @@ pub fn check_derivatives(
     let (mut yp, mut ym) = (vec![0.0; m], vec![0.0; m]);
     let mut xp = x.to_vec();
     for c in 0..n {
-        let h = 1e-6 * x[c].abs().max(1.0);
-        xp[c] = x[c] + h;
-        f.eval(&xp, &mut yp)?;
-        xp[c] = x[c] - h;
-        f.eval(&xp, &mut ym)?;
-        xp[c] = x[c];
+        let h = 1e-4 * x[c].abs().max(1.0);
+        let mut central = |h: f64, out: &mut [f64]| -> Result<(), EvalError> {
+            xp[c] = x[c] + h;
+            f.eval(&xp, &mut yp)?;
+            xp[c] = x[c] - h;
+            f.eval(&xp, &mut ym)?;
+            xp[c] = x[c];
+            for r in 0..m {
+                out[r] = (yp[r] - ym[r]) / (2.0 * h);
+            }
+            Ok(())
+        };
+        let (mut d1, mut d2) = (vec![0.0; m], vec![0.0; m]);
+        central(h, &mut d1)?;
+        central(0.5 * h, &mut d2)?;
         for r in 0..m {
-            jacobian_fd[(r, c)] = (yp[r] - ym[r]) / (2.0 * h);
+            jacobian_fd[(r, c)] = (4.0 * d2[r] - d1[r]) / 3.0;
         }
     }
     let (mut max_j, mut worst_j) = (0.0, (0, 0));
@@ -142,14 +154,18 @@ pub fn check_derivatives(
         };
         let mut worst = 0.0;
         for c in 0..n {
-            let h = 1e-5 * x[c].abs().max(1.0);
-            xp[c] = x[c] + h;
-            let gp = grad(&xp)?;
-            xp[c] = x[c] - h;
-            let gm = grad(&xp)?;
-            xp[c] = x[c];
+            let h = 1e-4 * x[c].abs().max(1.0);
+            let mut central = |h: f64| -> Result<Vec<f64>, EvalError> {
+                xp[c] = x[c] + h;
+                let gp = grad(&xp)?;
+                xp[c] = x[c] - h;
+                let gm = grad(&xp)?;
+                xp[c] = x[c];
+                Ok(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * h)).collect())
+            };
+            let (d1, d2) = (central(h)?, central(0.5 * h)?);
             for r in 0..n {
-                let fd = (gp[r] - gm[r]) / (2.0 * h);
+                let fd = (4.0 * d2[r] - d1[r]) / 3.0;
                 let e = relative(h_an[(r, c)], fd);
                 if e > worst || e.is_nan() {
                     worst = if e.is_nan() { f64::INFINITY } else { e };

@@ -1,0 +1,670 @@
+//! The MOTT conditions of every collision pair at one knot, as one
+//! hand-written [`Evaluator`] with exact sparse Jacobian and Hessian.
+//!
+//! For a pair of bodies `a`, `b` on links with rotations `R_a(q)`, `R_b(q)`
+//! and body-frame contact points `u_a`, `u_b`:
+//!
+//! **Full-rank form** (`mott`), unknowns `z = (u_a, u_b, a, phi, l_a, l_b)`:
+//!
+//! ```text
+//!   R_a grad g_a(u_a) - l_a a = 0        R_b grad g_b(u_b) + l_b a = 0
+//!   (|a|^2 - 1) / 2 = 0                  X_b(u_b) - X_a(u_a) - phi a = 0
+//!   g_a(u_a) = 0                         g_b(u_b) = 0
+//! ```
+//!
+//! 12 equations on 12 unknowns, non-singular at a solution (`l_a, l_b > 0`
+//! are bounds of the program). **Literal form** (`mott-literal`, the
+//! paper's trajectory program with body-frame points),
+//! `z = (u_a, u_b, a, phi)`:
+//!
+//! ```text
+//!   a = R_a n_a(u_a)     a = -R_b n_b(u_b)     X_b - X_a = phi a     g_a = g_b = 0
+//! ```
+//!
+//! with unit normals `n = grad g / |grad g|`: 11 equations on 10 unknowns,
+//! rank deficient (`|a| = 1` twice). Either way `phi >= margin` is a bound
+//! on the variable `phi`.
+//!
+//! One evaluator covers all pairs of a knot, so that forward kinematics is
+//! done once per evaluation (and cached between the value, Jacobian and
+//! Hessian calls at the same `q`). Its inputs are `[q, z_0, z_1, ...]`.
+//! Derivatives with respect to `q` come from the closed-form kinematic
+//! Jacobians and Hessian contractions of [`mott_kinematics`]; the mixed
+//! `q`-`u` terms from the joint axes: for a revolute joint `k` with world
+//! axis `w_k` (multiplier `m_k`) and a world weight `mu`,
+//! `d2 (mu . R d(u)) / dq_k du = m_k (mu x w_k)^T R dd/du`, and the same
+//! with `dd/du = I` for points.
+
+use crate::bodies::{CollisionBody, DirectionField, field_at, field_contraction};
+use mott_kinematics::{JointKind, LinkId, Model, Workspace};
+use mott_program::{EvalError, Evaluator};
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Point3, Vector3};
+use std::sync::{Arc, Mutex};
+
+/// Which statement of the MOTT conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MottForm {
+    /// The square, full-rank form (12 unknowns, 12 equations).
+    Full,
+    /// The paper's literal equations (10 unknowns, 11 equations).
+    Literal,
+}
+
+impl MottForm {
+    /// Unknowns per pair.
+    pub fn unknowns(self) -> usize {
+        match self {
+            MottForm::Full => 12,
+            MottForm::Literal => 10,
+        }
+    }
+
+    /// Equations per pair.
+    pub fn rows(self) -> usize {
+        match self {
+            MottForm::Full => 12,
+            MottForm::Literal => 11,
+        }
+    }
+
+    /// Index of `phi` within a pair's unknowns.
+    pub const PHI: usize = 9;
+
+    fn field(self) -> DirectionField {
+        match self {
+            MottForm::Full => DirectionField::Gradient,
+            MottForm::Literal => DirectionField::UnitNormal,
+        }
+    }
+}
+
+/// Index ranges of a pair's unknowns.
+const UA: usize = 0;
+const UB: usize = 3;
+const A: usize = 6;
+const PHI: usize = 9;
+const LA: usize = 10;
+const LB: usize = 11;
+
+/// Layout of one pair inside the knot evaluator.
+#[derive(Debug, Clone)]
+struct PairLayout {
+    a: usize,
+    b: usize,
+    /// Sorted union of the variables that move either body.
+    q: Vec<usize>,
+    /// Block column of each variable of `q`, indexed by model variable.
+    /// (usize::MAX where absent.)
+    q_col: Vec<usize>,
+    /// Block entries of the Jacobian (row, col), col < q.len() for `q`.
+    jac: Vec<(usize, usize)>,
+    /// Block entries of the lower triangle of the Hessian.
+    hess: Vec<(usize, usize)>,
+    /// Slot in the evaluator's Hessian pattern of each block entry (pairs
+    /// that share joint variables share `q`-`q` slots).
+    hess_slots: Vec<usize>,
+}
+
+struct Scratch {
+    ws: Workspace,
+    q: Vec<f64>,
+    fresh: bool,
+    jac3: Matrix3xX<f64>,
+    hess_n: DMatrix<f64>,
+    block_jac: DMatrix<f64>,
+    block_hess: DMatrix<f64>,
+}
+
+/// The MOTT conditions of some pairs at one knot. See the module docs.
+pub struct KnotMott {
+    model: Arc<Model>,
+    bodies: Arc<Vec<CollisionBody>>,
+    form: MottForm,
+    nq: usize,
+    pairs: Vec<PairLayout>,
+    jac_pattern: Vec<(usize, usize)>,
+    hess_pattern: Vec<(usize, usize)>,
+    scratch: Mutex<Scratch>,
+}
+
+fn moving_vars(model: &Model, link: LinkId) -> Vec<usize> {
+    let mut v = model.chain_variables(link);
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+impl KnotMott {
+    /// The evaluator for `pairs` (indices into `bodies`).
+    pub fn new(
+        model: Arc<Model>,
+        bodies: Arc<Vec<CollisionBody>>,
+        pairs: &[(usize, usize)],
+        form: MottForm,
+    ) -> Self {
+        let nq = model.num_variables();
+        let (nz, nr) = (form.unknowns(), form.rows());
+        let mut layouts = Vec::with_capacity(pairs.len());
+        let mut jac_pattern = Vec::new();
+        let mut hess_entries: Vec<Vec<(usize, usize)>> = Vec::new();
+        for (p, &(a, b)) in pairs.iter().enumerate() {
+            let qa = moving_vars(&model, bodies[a].link);
+            let qb = moving_vars(&model, bodies[b].link);
+            let mut q: Vec<usize> = qa.iter().chain(&qb).copied().collect();
+            q.sort_unstable();
+            q.dedup();
+            let mut q_col = vec![usize::MAX; nq];
+            for (c, &v) in q.iter().enumerate() {
+                q_col[v] = c;
+            }
+            let (jac, hess) = block_structure(form, &qa, &qb, &q_col, q.len());
+            let map_col = |c: usize| {
+                if c < q.len() {
+                    q[c]
+                } else {
+                    nq + p * nz + (c - q.len())
+                }
+            };
+            jac_pattern.extend(jac.iter().map(|&(r, c)| (p * nr + r, map_col(c))));
+            hess_entries.push(
+                hess.iter()
+                    .map(|&(r, c)| {
+                        let (gr, gc) = (map_col(r), map_col(c));
+                        (gr.max(gc), gr.min(gc))
+                    })
+                    .collect(),
+            );
+            layouts.push(PairLayout {
+                a,
+                b,
+                q,
+                q_col,
+                jac,
+                hess,
+                hess_slots: Vec::new(),
+            });
+        }
+        let mut hess_pattern: Vec<(usize, usize)> =
+            hess_entries.iter().flatten().copied().collect();
+        hess_pattern.sort_unstable();
+        hess_pattern.dedup();
+        for (layout, entries) in layouts.iter_mut().zip(&hess_entries) {
+            layout.hess_slots = entries
+                .iter()
+                .map(|e| {
+                    hess_pattern
+                        .binary_search(e)
+                        .expect("entry is in the pattern")
+                })
+                .collect();
+        }
+        let max_cols = layouts.iter().map(|l| l.q.len() + nz).max().unwrap_or(nz);
+        let scratch = Scratch {
+            ws: Workspace::new(&model),
+            q: vec![f64::NAN; nq],
+            fresh: false,
+            jac3: Matrix3xX::zeros(nq),
+            hess_n: DMatrix::zeros(nq, nq),
+            block_jac: DMatrix::zeros(nr, max_cols),
+            block_hess: DMatrix::zeros(max_cols, max_cols),
+        };
+        Self {
+            model,
+            bodies,
+            form,
+            nq,
+            pairs: layouts,
+            jac_pattern,
+            hess_pattern,
+            scratch: Mutex::new(scratch),
+        }
+    }
+
+    /// The pairs, as indices into the bodies.
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.pairs.iter().map(|p| (p.a, p.b))
+    }
+
+    /// Position of pair `p`'s unknowns among the inputs.
+    pub fn unknowns_offset(&self, p: usize) -> usize {
+        self.nq + p * self.form.unknowns()
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Scratch> {
+        self.scratch.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// The structural nonzeros of one pair's Jacobian and Hessian blocks, in
+/// block coordinates (columns: the pair's `q` first, then its unknowns).
+fn block_structure(
+    form: MottForm,
+    qa: &[usize],
+    qb: &[usize],
+    q_col: &[usize],
+    nqc: usize,
+) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+    let z = |k: usize| nqc + k;
+    let mut jac = Vec::new();
+    let rows3 =
+        |jac: &mut Vec<(usize, usize)>, r0: usize, cols: &mut dyn Iterator<Item = usize>| {
+            for c in cols {
+                for r in r0..r0 + 3 {
+                    jac.push((r, c));
+                }
+            }
+        };
+    let (e_a, e_b, e_x, e_ga) = match form {
+        MottForm::Full => (0, 3, 7, 10),
+        MottForm::Literal => (0, 3, 6, 9),
+    };
+    // Direction rows of a and b: their q, their point, a (diagonal), l.
+    rows3(&mut jac, e_a, &mut qa.iter().map(|&v| q_col[v]));
+    rows3(&mut jac, e_a, &mut (UA..UA + 3).map(z));
+    rows3(&mut jac, e_b, &mut qb.iter().map(|&v| q_col[v]));
+    rows3(&mut jac, e_b, &mut (UB..UB + 3).map(z));
+    for k in 0..3 {
+        jac.push((e_a + k, z(A + k)));
+        jac.push((e_b + k, z(A + k)));
+    }
+    if form == MottForm::Full {
+        for k in 0..3 {
+            jac.push((e_a + k, z(LA)));
+            jac.push((e_b + k, z(LB)));
+            jac.push((6, z(A + k)));
+        }
+    }
+    // Offset rows: both bodies' q, both points, a (diagonal), phi.
+    rows3(&mut jac, e_x, &mut (0..nqc));
+    rows3(&mut jac, e_x, &mut (UA..UA + 3).map(z));
+    rows3(&mut jac, e_x, &mut (UB..UB + 3).map(z));
+    for k in 0..3 {
+        jac.push((e_x + k, z(A + k)));
+        jac.push((e_x + k, z(PHI)));
+    }
+    for k in 0..3 {
+        jac.push((e_ga, z(UA + k)));
+        jac.push((e_ga + 1, z(UB + k)));
+    }
+    jac.sort_unstable();
+    jac.dedup();
+
+    let mut hess = Vec::new();
+    for vars in [qa, qb] {
+        for &v in vars {
+            for &w in vars {
+                let (r, c) = (q_col[v], q_col[w]);
+                if r >= c {
+                    hess.push((r, c));
+                }
+            }
+        }
+    }
+    for (vars, u) in [(qa, UA), (qb, UB)] {
+        for &v in vars {
+            for k in 0..3 {
+                hess.push((z(u + k), q_col[v]));
+            }
+        }
+        for r in 0..3 {
+            for c in 0..=r {
+                hess.push((z(u + r), z(u + c)));
+            }
+        }
+    }
+    for k in 0..3 {
+        hess.push((z(PHI), z(A + k)));
+        if form == MottForm::Full {
+            hess.push((z(A + k), z(A + k)));
+            hess.push((z(LA), z(A + k)));
+            hess.push((z(LB), z(A + k)));
+        }
+    }
+    hess.sort_unstable();
+    hess.dedup();
+    (jac, hess)
+}
+
+/// The pair's unknowns from the input slice.
+struct Unknowns {
+    ua: Vector3<f64>,
+    ub: Vector3<f64>,
+    a: Vector3<f64>,
+    phi: f64,
+    la: f64,
+    lb: f64,
+}
+
+fn unknowns(form: MottForm, z: &[f64]) -> Unknowns {
+    let v = |k: usize| Vector3::new(z[k], z[k + 1], z[k + 2]);
+    let (la, lb) = if form == MottForm::Full {
+        (z[LA], z[LB])
+    } else {
+        (0.0, 0.0)
+    };
+    Unknowns {
+        ua: v(UA),
+        ub: v(UB),
+        a: v(A),
+        phi: z[PHI],
+        la,
+        lb,
+    }
+}
+
+impl KnotMott {
+    /// Runs forward kinematics at `q` unless the scratch already holds it.
+    fn update(&self, s: &mut Scratch, q: &[f64]) -> Result<(), EvalError> {
+        if s.fresh && s.q.as_slice() == q {
+            return Ok(());
+        }
+        self.model
+            .update(&mut s.ws, q)
+            .map_err(|e| EvalError::new(e.to_string()))?;
+        s.q.copy_from_slice(q);
+        s.fresh = true;
+        Ok(())
+    }
+
+    /// Adds `sign * J` (3 x n, model columns) into block rows `r0..r0+3`,
+    /// at the pair's `q` columns.
+    fn add_q_rows(
+        block: &mut DMatrix<f64>,
+        jac3: &Matrix3xX<f64>,
+        layout: &PairLayout,
+        r0: usize,
+        sign: f64,
+    ) {
+        for (c, &v) in layout.q.iter().enumerate() {
+            for k in 0..3 {
+                block[(r0 + k, c)] += sign * jac3[(k, v)];
+            }
+        }
+    }
+
+    /// Adds the mixed `q`-`u` Hessian block of `mu . R m(u)` for body link
+    /// `link`, where `m(u)` has body-frame Jacobian `dm` (identity for a
+    /// point), into `block` at the rows of the unknowns `u_off`.
+    fn add_mixed(
+        &self,
+        s: &mut Scratch,
+        layout: &PairLayout,
+        link: LinkId,
+        mu: &Vector3<f64>,
+        dm: &Matrix3<f64>,
+        u_off: usize,
+    ) {
+        let r = s.ws.pose(link).rotation;
+        let rdm = r * dm;
+        let nqc = layout.q.len();
+        for joint in self.model.chain_joints(&s.ws, link) {
+            if joint.kind == JointKind::Prismatic {
+                continue;
+            }
+            let row = mu.cross(&joint.axis) * joint.multiplier;
+            let c = layout.q_col[joint.variable];
+            let vals = rdm.transpose() * row;
+            for k in 0..3 {
+                s.block_hess[(nqc + u_off + k, c)] += vals[k];
+            }
+        }
+    }
+
+    /// Adds the `q`-`q` Hessian contraction in `s.hess_n` (model indices)
+    /// into the block.
+    fn add_qq(s: &mut Scratch, layout: &PairLayout) {
+        for (r, &v) in layout.q.iter().enumerate() {
+            for (c, &w) in layout.q.iter().enumerate() {
+                s.block_hess[(r, c)] += s.hess_n[(v, w)];
+            }
+        }
+    }
+}
+
+impl Evaluator for KnotMott {
+    fn num_inputs(&self) -> usize {
+        self.nq + self.pairs.len() * self.form.unknowns()
+    }
+
+    fn num_outputs(&self) -> usize {
+        self.pairs.len() * self.form.rows()
+    }
+
+    fn jacobian_sparsity(&self) -> Vec<(usize, usize)> {
+        self.jac_pattern.clone()
+    }
+
+    fn hessian_sparsity(&self) -> Option<Vec<(usize, usize)>> {
+        Some(self.hess_pattern.clone())
+    }
+
+    fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, &x[..self.nq])?;
+        let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        let field = self.form.field();
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let z = unknowns(
+                self.form,
+                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
+            );
+            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+            let (ta, tb) = (s.ws.pose(ba.link), s.ws.pose(bb.link));
+            let fa = field_at(&ba.shape, field, &z.ua);
+            let fb = field_at(&bb.shape, field, &z.ub);
+            let (va, vb) = (ta.rotation * fa.d, tb.rotation * fb.d);
+            let xa = ta.transform_point(&Point3::from(z.ua)).coords;
+            let xb = tb.transform_point(&Point3::from(z.ub)).coords;
+            let off = xb - xa - z.a * z.phi;
+            let out = &mut y[p * nr..(p + 1) * nr];
+            match self.form {
+                MottForm::Full => {
+                    let r1 = va - z.a * z.la;
+                    let r2 = vb + z.a * z.lb;
+                    out[0..3].copy_from_slice(r1.as_slice());
+                    out[3..6].copy_from_slice(r2.as_slice());
+                    out[6] = 0.5 * (z.a.norm_squared() - 1.0);
+                    out[7..10].copy_from_slice(off.as_slice());
+                    out[10] = fa.g;
+                    out[11] = fb.g;
+                }
+                MottForm::Literal => {
+                    let r1 = z.a - va;
+                    let r2 = z.a + vb;
+                    out[0..3].copy_from_slice(r1.as_slice());
+                    out[3..6].copy_from_slice(r2.as_slice());
+                    out[6..9].copy_from_slice(off.as_slice());
+                    out[9] = fa.g;
+                    out[10] = fb.g;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, &x[..self.nq])?;
+        let nz = self.form.unknowns();
+        let field = self.form.field();
+        let full = self.form == MottForm::Full;
+        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
+        let mut k = 0;
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let z = unknowns(
+                self.form,
+                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
+            );
+            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+            let fa = field_at(&ba.shape, field, &z.ua);
+            let fb = field_at(&bb.shape, field, &z.ub);
+            let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
+            let nqc = layout.q.len();
+            let zc = |i: usize| nqc + i;
+            s.block_jac.fill(0.0);
+            // Direction rows (sign: full + for a and b; literal - for a, + for b).
+            let (sa, sb) = if full { (1.0, 1.0) } else { (-1.0, 1.0) };
+            map_err(
+                self.model
+                    .direction_jacobian(&s.ws, ba.link, &fa.d, &mut s.jac3),
+            )?;
+            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 0, sa);
+            map_err(
+                self.model
+                    .direction_jacobian(&s.ws, bb.link, &fb.d, &mut s.jac3),
+            )?;
+            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 3, sb);
+            let (rda, rdb) = (ra * fa.dd, rb * fb.dd);
+            for r in 0..3 {
+                for c in 0..3 {
+                    s.block_jac[(r, zc(UA + c))] = sa * rda[(r, c)];
+                    s.block_jac[(3 + r, zc(UB + c))] = sb * rdb[(r, c)];
+                }
+                if full {
+                    s.block_jac[(r, zc(A + r))] = -z.la;
+                    s.block_jac[(3 + r, zc(A + r))] = z.lb;
+                    s.block_jac[(r, zc(LA))] = -z.a[r];
+                    s.block_jac[(3 + r, zc(LB))] = z.a[r];
+                    s.block_jac[(6, zc(A + r))] = z.a[r];
+                } else {
+                    s.block_jac[(r, zc(A + r))] = 1.0;
+                    s.block_jac[(3 + r, zc(A + r))] = 1.0;
+                }
+            }
+            // Offset rows.
+            map_err(
+                self.model
+                    .point_jacobian(&s.ws, bb.link, &Point3::from(z.ub), &mut s.jac3),
+            )?;
+            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, 1.0);
+            map_err(
+                self.model
+                    .point_jacobian(&s.ws, ba.link, &Point3::from(z.ua), &mut s.jac3),
+            )?;
+            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, -1.0);
+            for r in 0..3 {
+                for c in 0..3 {
+                    s.block_jac[(e_x + r, zc(UA + c))] = -ra[(r, c)];
+                    s.block_jac[(e_x + r, zc(UB + c))] = rb[(r, c)];
+                }
+                s.block_jac[(e_x + r, zc(A + r))] = -z.phi;
+                s.block_jac[(e_x + r, zc(PHI))] = -z.a[r];
+                s.block_jac[(e_g, zc(UA + r))] = fa.grad[r];
+                s.block_jac[(e_g + 1, zc(UB + r))] = fb.grad[r];
+            }
+            for &(r, c) in &layout.jac {
+                values[k] = s.block_jac[(r, c)];
+                k += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, &x[..self.nq])?;
+        let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        let field = self.form.field();
+        let full = self.form == MottForm::Full;
+        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
+        values.fill(0.0);
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let z = unknowns(
+                self.form,
+                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
+            );
+            let l = &lambda[p * nr..(p + 1) * nr];
+            let v3 = |i: usize| Vector3::new(l[i], l[i + 1], l[i + 2]);
+            // World weights of the direction rows of a and b, and of the
+            // offset rows.
+            let (mu_a, mu_b) = if full {
+                (v3(0), v3(3))
+            } else {
+                (-v3(0), v3(3))
+            };
+            let mu_x = v3(e_x);
+            let (ga_w, gb_w) = (l[e_g], l[e_g + 1]);
+            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+            let fa = field_at(&ba.shape, field, &z.ua);
+            let fb = field_at(&bb.shape, field, &z.ub);
+            let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
+            let nqc = layout.q.len();
+            let zc = |i: usize| nqc + i;
+            s.block_hess.fill(0.0);
+
+            // q-q: directions and points.
+            map_err(self.model.direction_hessian_contraction(
+                &s.ws,
+                ba.link,
+                &fa.d,
+                &mu_a,
+                &mut s.hess_n,
+            ))?;
+            Self::add_qq(s, layout);
+            map_err(self.model.direction_hessian_contraction(
+                &s.ws,
+                bb.link,
+                &fb.d,
+                &mu_b,
+                &mut s.hess_n,
+            ))?;
+            Self::add_qq(s, layout);
+            map_err(self.model.point_hessian_contraction(
+                &s.ws,
+                bb.link,
+                &Point3::from(z.ub),
+                &mu_x,
+                &mut s.hess_n,
+            ))?;
+            Self::add_qq(s, layout);
+            map_err(self.model.point_hessian_contraction(
+                &s.ws,
+                ba.link,
+                &Point3::from(z.ua),
+                &-mu_x,
+                &mut s.hess_n,
+            ))?;
+            Self::add_qq(s, layout);
+
+            // q-u: directions (through dd/du) and points (through I).
+            self.add_mixed(s, layout, ba.link, &mu_a, &fa.dd, UA);
+            self.add_mixed(s, layout, bb.link, &mu_b, &fb.dd, UB);
+            self.add_mixed(s, layout, bb.link, &mu_x, &Matrix3::identity(), UB);
+            self.add_mixed(s, layout, ba.link, &-mu_x, &Matrix3::identity(), UA);
+
+            // u-u: third derivatives of g through the direction field, and
+            // the Hessians of g.
+            let ca = field_contraction(&ba.shape, field, &z.ua, &(ra.transpose() * mu_a))
+                + fa.hess * ga_w;
+            let cb = field_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b))
+                + fb.hess * gb_w;
+            for r in 0..3 {
+                for c in 0..3 {
+                    s.block_hess[(zc(UA + r), zc(UA + c))] += ca[(r, c)];
+                    s.block_hess[(zc(UB + r), zc(UB + c))] += cb[(r, c)];
+                }
+            }
+
+            // The bilinear terms in a, phi, l.
+            for r in 0..3 {
+                s.block_hess[(zc(PHI), zc(A + r))] += -mu_x[r];
+                if full {
+                    s.block_hess[(zc(A + r), zc(A + r))] += l[6];
+                    s.block_hess[(zc(LA), zc(A + r))] += -l[r];
+                    s.block_hess[(zc(LB), zc(A + r))] += l[3 + r];
+                }
+            }
+            for (&(r, c), &slot) in layout.hess.iter().zip(&layout.hess_slots) {
+                values[slot] += s.block_hess[(r, c)];
+            }
+        }
+        Ok(())
+    }
+}
+
+fn map_err<T>(r: mott_kinematics::Result<T>) -> Result<T, EvalError> {
+    r.map_err(|e| EvalError::new(e.to_string()))
+}

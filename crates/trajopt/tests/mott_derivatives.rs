@@ -1,0 +1,242 @@
+//! The knot evaluators' derivatives against finite differences, and their
+//! declared sparsity against dense evaluation: free bodies, a revolute chain
+//! with offsets and a mimic joint, a static body; both MOTT forms.
+
+use mott_geometry::{Polytope, SmoothPolytope, Smoothing};
+use mott_kinematics::{Collision, JointSpec, Limits, Model, ModelBuilder, Transform};
+use mott_program::Evaluator;
+use mott_program::derivative_check::check_derivatives;
+use mott_trajopt::{CollisionBody, KnotMott, MottForm};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+fn model() -> Model {
+    let mut b = ModelBuilder::new();
+    b.add_link("world");
+    b.add_free_body("box", "world", vec![]);
+    b.add_link("l1");
+    b.add_link("l2");
+    b.add_link("l3");
+    b.add_link("tip");
+    let lim = Limits::new(-3.0, 3.0, 1.0);
+    b.add_joint(JointSpec::revolute(
+        "j1",
+        "world",
+        "l1",
+        Transform::from_xyz_rpy([0.3, -0.2, 0.1], [0.2, -0.4, 0.1]),
+        Vector3::z(),
+        lim,
+    ));
+    b.add_joint(JointSpec::revolute(
+        "j2",
+        "l1",
+        "l2",
+        Transform::from_xyz_rpy([0.0, 0.0, 0.4], [-1.5707963, 0.0, 0.0]),
+        Vector3::new(0.3, 0.5, 0.8).normalize(),
+        lim,
+    ));
+    b.add_joint(
+        JointSpec::revolute(
+            "j3",
+            "l2",
+            "l3",
+            Transform::from_xyz_rpy([0.2, 0.1, 0.0], [0.0, 0.3, 0.0]),
+            Vector3::y(),
+            lim,
+        )
+        .mimic("j2", 0.7, 0.1),
+    );
+    b.add_joint(JointSpec::prismatic(
+        "slide",
+        "l3",
+        "tip",
+        Transform::from_xyz_rpy([0.1, 0.0, 0.2], [0.0, 0.0, 0.5]),
+        Vector3::x(),
+        lim,
+    ));
+    b.add_link("post");
+    b.add_joint(JointSpec::fixed(
+        "post_fix",
+        "world",
+        "post",
+        Transform::from_xyz_rpy([1.0, 0.5, 0.0], [0.0, 0.0, 0.3]),
+    ));
+    let _ = Collision::cuboid_at(Vector3::zeros(), Vector3::new(0.1, 0.1, 0.1));
+    b.build().unwrap()
+}
+
+fn body(
+    model: &Model,
+    name: &str,
+    link: &str,
+    h: [f64; 3],
+    c: [f64; 3],
+    rho: u32,
+    s: Smoothing,
+) -> CollisionBody {
+    let poly = Polytope::cuboid_at(Vector3::from(c), Vector3::from(h)).unwrap();
+    let shape = SmoothPolytope::new(&poly, rho, s).unwrap();
+    CollisionBody {
+        name: name.into(),
+        link: model.link_id(link).unwrap(),
+        inset: shape.inset().unwrap(),
+        shape: Arc::new(shape),
+    }
+}
+
+fn point(model: &Model, ev: &KnotMott, form: MottForm, seed: u64) -> Vec<f64> {
+    // A deterministic pseudo-random point: q anywhere, u near the surfaces,
+    // a not unit, l positive.
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut rnd = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let nq = model.num_variables();
+    let mut x: Vec<f64> = (0..ev.num_inputs()).map(|_| 0.3 * rnd()).collect();
+    for v in x.iter_mut().take(nq) {
+        *v *= 3.0;
+    }
+    for p in 0..ev.pairs().count() {
+        let o = ev.unknowns_offset(p);
+        for k in 0..6 {
+            x[o + k] = 0.08 * rnd();
+        }
+        if form == MottForm::Full {
+            x[o + 10] = 1.0 + 0.5 * rnd();
+            x[o + 11] = 1.0 + 0.5 * rnd();
+        }
+    }
+    x
+}
+
+fn check(form: MottForm, smoothing: Smoothing) {
+    let m = Arc::new(model());
+    let bodies = Arc::new(vec![
+        body(
+            &m,
+            "box",
+            "box",
+            [0.1, 0.06, 0.04],
+            [0.0, 0.0, 0.0],
+            3,
+            smoothing,
+        ),
+        body(
+            &m,
+            "arm",
+            "l3",
+            [0.05, 0.08, 0.12],
+            [0.02, -0.01, 0.05],
+            2,
+            smoothing,
+        ),
+        body(
+            &m,
+            "tip",
+            "tip",
+            [0.04, 0.04, 0.04],
+            [0.01, 0.0, 0.0],
+            4,
+            smoothing,
+        ),
+        body(
+            &m,
+            "post",
+            "post",
+            [0.1, 0.1, 0.5],
+            [0.0, 0.0, 0.5],
+            3,
+            smoothing,
+        ),
+    ]);
+    let pairs = [(0, 1), (1, 2), (0, 3), (2, 3), (3, 1)];
+    let ev = KnotMott::new(m.clone(), bodies, &pairs, form);
+    assert_eq!(ev.num_outputs(), pairs.len() * form.rows());
+    for seed in 0..4 {
+        let x = point(&m, &ev, form, seed);
+        let lambda: Vec<f64> = (0..ev.num_outputs())
+            .map(|k| ((k * 7 + seed as usize) % 11) as f64 / 5.0 - 1.0)
+            .collect();
+        let r = check_derivatives(&ev, &x, &lambda).unwrap();
+        assert!(
+            r.max_jacobian_error < 1e-6,
+            "{form:?} {smoothing:?} seed {seed}: Jacobian error {} at {:?}: {} vs {}",
+            r.max_jacobian_error,
+            r.worst_jacobian_entry,
+            r.jacobian[r.worst_jacobian_entry],
+            r.jacobian_fd[r.worst_jacobian_entry]
+        );
+        let he = r.max_hessian_error.unwrap();
+        assert!(
+            he < 1e-6,
+            "{form:?} {smoothing:?} seed {seed}: Hessian error {he} at {:?}",
+            r.worst_hessian_entry
+        );
+    }
+}
+
+#[test]
+fn full_form_paper_smoothing() {
+    check(MottForm::Full, Smoothing::Paper);
+}
+
+#[test]
+fn full_form_one_sided_smoothing() {
+    check(MottForm::Full, Smoothing::OneSided);
+}
+
+#[test]
+fn literal_form() {
+    check(MottForm::Literal, Smoothing::Paper);
+}
+
+/// The minimum-scaling evaluator: gradient and active-set Hessian.
+#[test]
+fn dcol_derivatives() {
+    use mott_trajopt::KnotDcol;
+    let m = Arc::new(model());
+    let s = Smoothing::Paper;
+    let bodies = Arc::new(vec![
+        body(&m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
+        body(
+            &m,
+            "arm",
+            "l3",
+            [0.05, 0.08, 0.12],
+            [0.02, -0.01, 0.05],
+            2,
+            s,
+        ),
+        body(&m, "tip", "tip", [0.04, 0.04, 0.04], [0.01, 0.0, 0.0], 4, s),
+        body(&m, "post", "post", [0.1, 0.1, 0.5], [0.0, 0.0, 0.5], 3, s),
+    ]);
+    let pairs = [(0, 1), (1, 2), (0, 3), (2, 3), (3, 1)];
+    let ev = KnotDcol::new(m.clone(), bodies, &pairs);
+    for seed in 0..4 {
+        let x = point(
+            &m,
+            &KnotMott::new(m.clone(), Arc::new(vec![]), &[], MottForm::Full),
+            MottForm::Full,
+            seed,
+        );
+        let lambda: Vec<f64> = (0..pairs.len()).map(|k| 0.5 + k as f64 * 0.3).collect();
+        let r = check_derivatives(&ev, &x[..ev.num_inputs()], &lambda).unwrap();
+        assert!(
+            r.max_jacobian_error < 1e-6,
+            "seed {seed}: {:?} {}",
+            r.worst_jacobian_entry,
+            r.max_jacobian_error
+        );
+        let he = r.max_hessian_error.unwrap();
+        assert!(
+            he < 1e-5,
+            "seed {seed}: Hessian error {he} at {:?}",
+            r.worst_hessian_entry
+        );
+    }
+}
