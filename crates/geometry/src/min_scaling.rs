@@ -14,9 +14,10 @@
 //! and `phi = alpha - 1` (positive apart, negative overlapping). At a
 //! non-degenerate vertex solution four constraints are active and
 //! `(x, alpha)` solves their 4 x 4 linear system, a smooth function of the
-//! poses near the current ones: differentiating it (exactly, with num-dual
-//! second-order dual numbers) gives the gradient and Hessian of `phi` with
-//! respect to the 12 pose coordinates `q = (q_i, q_j)`, each
+//! poses near the current ones: differentiating it (exactly, in closed form
+//! by the implicit function theorem; checked against num-dual on
+//! [`alpha_active`]) gives the gradient and Hessian of `phi` with respect
+//! to the 12 pose coordinates `q = (q_i, q_j)`, each
 //! `[x, y, z, roll, pitch, yaw]` with `R = Rz Ry Rx` (scenes.md).
 //!
 //! ```
@@ -50,12 +51,16 @@ pub struct MinScaling {
     pub active: [(usize, usize); 4],
     /// `d phi / d q`, `q = (x_i, y_i, z_i, roll_i, pitch_i, yaw_i, x_j, ..., yaw_j)`.
     pub gradient: SVector<f64, 12>,
-    /// `d^2 phi / d q^2` (when asked for: it costs about 20 times the gradient).
+    /// `d^2 phi / d q^2` (when asked for).
     pub hessian: Option<SMatrix<f64, 12, 12>>,
 }
 
 /// One constraint row `a_w . x - alpha bt <= a_w . p` in terms of pose coordinates.
-fn row<T: RealField + Copy + From<f64>>(poly: &Polytope, k: usize, q: &[T]) -> (Vector3<T>, T, T) {
+pub(crate) fn row<T: RealField + Copy + From<f64>>(
+    poly: &Polytope,
+    k: usize,
+    q: &[T],
+) -> (Vector3<T>, T, T) {
     let r = rpy_rotation(q[3], q[4], q[5]);
     let a = poly.normals()[k];
     let c = poly.interior_point().coords;
@@ -65,8 +70,11 @@ fn row<T: RealField + Copy + From<f64>>(poly: &Polytope, k: usize, q: &[T]) -> (
     (aw, T::from(bt), aw.dot(&p))
 }
 
-/// `alpha` from the active set, generic over the scalar (for num-dual).
-fn alpha_active<T: RealField + Copy + From<f64>>(
+/// `alpha` from an active set (`(body, facet)` of four rows) at pose
+/// coordinates `q`, generic over the scalar: the function whose derivatives
+/// [`min_scaling`] returns (differentiate it with num-dual to check, or to
+/// embed it in other generic code).
+pub fn alpha_active<T: RealField + Copy + From<f64>>(
     pi: &Polytope,
     pj: &Polytope,
     active: &[(usize, usize); 4],
@@ -186,13 +194,13 @@ pub fn min_scaling_with(
         });
     }
     let active = [active[0], active[1], active[2], active[3]];
-    let (grad, hess) = if with_hessian {
-        let (_, g, h) = num_dual::hessian(|qq| alpha_active(poly_i, poly_j, &active, &qq), &q);
-        (g, Some(h))
-    } else {
-        let (_, g) = num_dual::gradient(|qq| alpha_active(poly_i, poly_j, &active, &qq), &q);
-        (g, None)
-    };
+    let (grad, hess) =
+        implicit_derivatives(poly_i, poly_j, &active, &q, with_hessian).ok_or_else(|| {
+            GeometryError::NoConvergence {
+                solver: "minimum scaling derivative",
+                reason: "singular active set".into(),
+            }
+        })?;
     Ok(MinScaling {
         alpha,
         phi: alpha - 1.0,
@@ -254,4 +262,153 @@ pub fn min_scaling_clarabel(
     let g: Vec<Vec<f64>> = g.iter().map(|v| v.iter().copied().collect()).collect();
     let lp = solve_lp(&[0.0, 0.0, 0.0, 1.0], &g, &h, &[], &[], "minimum scaling")?;
     Ok((lp.x[3], Vector3::new(lp.x[0], lp.x[1], lp.x[2])))
+}
+
+/// `d alpha / d q` (and the Hessian) of the active-set solution by the
+/// implicit function theorem, in closed form: with `f_r(z, q) =
+/// a_w . (x - t) - alpha bt - a . c` for the four active rows (`a_w = R a`),
+/// `M z_q = -F_q` and `M z_qq = -(F_qq + z_q^T G + G^T z_q)` row by row
+/// (`G = d M / d q`; `f` is linear in `z`). The same as differentiating
+/// [`alpha_active`] with dual numbers (tested), 20 times faster.
+fn implicit_derivatives(
+    poly_i: &Polytope,
+    poly_j: &Polytope,
+    active: &[(usize, usize); 4],
+    q: &SVector<f64, 12>,
+    with_hessian: bool,
+) -> Option<(SVector<f64, 12>, Option<SMatrix<f64, 12, 12>>)> {
+    let derivs = [
+        rot_derivatives(q[3], q[4], q[5]),
+        rot_derivatives(q[9], q[10], q[11]),
+    ];
+    let rots = [
+        rpy_rotation(q[3], q[4], q[5]),
+        rpy_rotation(q[9], q[10], q[11]),
+    ];
+    let trans = [
+        Vector3::new(q[0], q[1], q[2]),
+        Vector3::new(q[6], q[7], q[8]),
+    ];
+    let mut m = Matrix4::zeros();
+    let mut rhs = Vector4::zeros();
+    let mut normals = [Vector3::zeros(); 4];
+    for (r, &(b, k)) in active.iter().enumerate() {
+        let poly = if b == 0 { poly_i } else { poly_j };
+        let a = poly.normals()[k];
+        let c = poly.interior_point().coords;
+        let bt = poly.offsets()[k] - a.dot(&c);
+        let aw = rots[b] * a;
+        for col in 0..3 {
+            m[(r, col)] = aw[col];
+        }
+        m[(r, 3)] = -bt;
+        rhs[r] = aw.dot(&trans[b]) + a.dot(&c);
+        normals[r] = a;
+    }
+    let minv = m.try_inverse()?;
+    let z = minv * rhs;
+    let x = z.xyz();
+    // F_q (4 x 12)
+    let mut fq = SMatrix::<f64, 4, 12>::zeros();
+    for (r, &(b, _)) in active.iter().enumerate() {
+        let o = 6 * b;
+        let aw = rots[b] * normals[r];
+        let d = x - trans[b];
+        for n in 0..3 {
+            fq[(r, o + n)] = -aw[n];
+            fq[(r, o + 3 + n)] = (derivs[b].0[n] * normals[r]).dot(&d);
+        }
+    }
+    let zq = -minv * fq;
+    let grad: SVector<f64, 12> = zq.row(3).transpose();
+    if !with_hessian {
+        return Some((grad, None));
+    }
+    let mut hess = SMatrix::<f64, 12, 12>::zeros();
+    for (r, &(b, _)) in active.iter().enumerate() {
+        let w = minv[(3, r)];
+        if w == 0.0 {
+            continue;
+        }
+        let o = 6 * b;
+        let a = normals[r];
+        let d = x - trans[b];
+        let mut t = SMatrix::<f64, 12, 12>::zeros();
+        // F_qq: theta-theta and theta-t blocks of body b
+        for mm in 0..3 {
+            let dam = derivs[b].0[mm] * a;
+            for nn in 0..3 {
+                t[(o + 3 + mm, o + 3 + nn)] = (derivs[b].1[mm][nn] * a).dot(&d);
+                t[(o + 3 + mm, o + nn)] = -dam[nn];
+                t[(o + nn, o + 3 + mm)] = -dam[nn];
+            }
+        }
+        // z_q^T G + G^T z_q, G column o+3+m = (d a_w / d theta_m, 0)
+        for mm in 0..3 {
+            let dam = derivs[b].0[mm] * a;
+            for col in 0..12 {
+                let v = dam.x * zq[(0, col)] + dam.y * zq[(1, col)] + dam.z * zq[(2, col)];
+                t[(o + 3 + mm, col)] += v;
+                t[(col, o + 3 + mm)] += v;
+            }
+        }
+        hess -= t * w;
+    }
+    Some((grad, Some(hess)))
+}
+
+/// First and second derivatives of `Rz(yaw) Ry(pitch) Rx(roll)` with
+/// respect to `(roll, pitch, yaw)`.
+fn rot_derivatives(roll: f64, pitch: f64, yaw: f64) -> ([Matrix3<f64>; 3], [[Matrix3<f64>; 3]; 3]) {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr);
+    let ry = Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp);
+    let rz = Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
+    let drx = Matrix3::new(0.0, 0.0, 0.0, 0.0, -sr, -cr, 0.0, cr, -sr);
+    let dry = Matrix3::new(-sp, 0.0, cp, 0.0, 0.0, 0.0, -cp, 0.0, -sp);
+    let drz = Matrix3::new(-sy, -cy, 0.0, cy, -sy, 0.0, 0.0, 0.0, 0.0);
+    let ddrx = Matrix3::new(0.0, 0.0, 0.0, 0.0, -cr, sr, 0.0, -sr, -cr);
+    let ddry = Matrix3::new(-cp, 0.0, -sp, 0.0, 0.0, 0.0, sp, 0.0, -cp);
+    let ddrz = Matrix3::new(-cy, sy, 0.0, -sy, -cy, 0.0, 0.0, 0.0, 0.0);
+    let d = [rz * ry * drx, rz * dry * rx, drz * ry * rx];
+    let dd = [
+        [rz * ry * ddrx, rz * dry * drx, drz * ry * drx],
+        [rz * dry * drx, rz * ddry * rx, drz * dry * rx],
+        [drz * ry * drx, drz * dry * rx, ddrz * ry * rx],
+    ];
+    (d, dd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_derivatives_match_dual_numbers() {
+        let pi = Polytope::cuboid_at(
+            Vector3::new(0.01, -0.02, 0.03),
+            Vector3::new(0.2, 0.1, 0.15),
+        )
+        .unwrap();
+        let pj = Polytope::cuboid(Vector3::new(0.1, 0.3, 0.2)).unwrap();
+        let qi = [0.1, -0.2, 0.05, 0.3, -0.5, 1.1];
+        let qj = [0.7, 0.3, -0.2, -0.8, 0.4, 0.2];
+        let r = min_scaling(&pi, &qi, &pj, &qj).unwrap();
+        let mut q = SVector::<f64, 12>::zeros();
+        for k in 0..6 {
+            q[k] = qi[k];
+            q[6 + k] = qj[k];
+        }
+        let (a, g, h) = num_dual::hessian(|qq| alpha_active(&pi, &pj, &r.active, &qq), &q);
+        assert!((a - r.alpha).abs() < 1e-10);
+        assert!(
+            (g - r.gradient).norm() < 1e-10 * (1.0 + g.norm()),
+            "{g} vs {}",
+            r.gradient
+        );
+        let hc = r.hessian.unwrap();
+        assert!((h - hc).norm() < 1e-9 * (1.0 + h.norm()), "{h} vs {hc}");
+    }
 }
