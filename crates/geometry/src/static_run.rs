@@ -257,9 +257,17 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
             {
                 let si = SmoothPolytope::with_ybar(&a.polytope, ybars[p][0].clone(), rho, sm);
                 let sj = SmoothPolytope::with_ybar(&b.polytope, ybars[p][1].clone(), rho, sm);
-                let (Ok(si), Ok(sj)) = (si, sj) else {
-                    counts[s].1 += 1;
-                    continue;
+                let (si, sj) = match (si, sj) {
+                    (Ok(si), Ok(sj)) => (si, sj),
+                    (Err(e), _) | (_, Err(e)) => {
+                        if matches!(e, crate::GeometryError::EmptySmoothedSet { .. }) {
+                            counts[s].1 += 1;
+                            continue;
+                        }
+                        return Err(
+                            e.context(format!("pair {p}, {} smoothing at rho {rho}", sm.name()))
+                        );
+                    }
                 };
                 counts[s].0 += 1;
                 if opts.records || p < 4 {

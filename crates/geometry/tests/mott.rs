@@ -429,3 +429,16 @@ fn warm_start_follows_a_moving_pair() {
         "warm starts take {warm_it} iterations over {n} steps"
     );
 }
+
+#[test]
+fn static_runner_rejects_rho_zero() {
+    let sc = scene();
+    let opts = StaticOptions {
+        rho: vec![0],
+        ipopt: false,
+        records: false,
+        limit: Some(2),
+    };
+    let e = run_static(&sc, &opts).unwrap_err();
+    assert!(e.to_string().contains("rho is 0"), "{e}");
+}
