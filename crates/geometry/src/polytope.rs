@@ -362,6 +362,13 @@ impl Polytope {
         &self.offsets
     }
 
+    /// `(A, b)` as a dense `m x 3` matrix and an `m`-vector.
+    pub fn to_matrices(&self) -> (nalgebra::DMatrix<f64>, nalgebra::DVector<f64>) {
+        let m = self.normals.len();
+        let a = nalgebra::DMatrix::from_fn(m, 3, |r, c| self.normals[r][c]);
+        (a, nalgebra::DVector::from_column_slice(&self.offsets))
+    }
+
     /// The number of facets `m`.
     pub fn num_facets(&self) -> usize {
         self.normals.len()
@@ -506,6 +513,10 @@ mod tests {
             Polytope::cuboid_at(Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.1, 0.2, 0.3)).unwrap();
         assert_eq!(p.vertices().len(), 8);
         assert!((p.interior_point() - Point3::new(1.0, 2.0, 3.0)).norm() < 1e-12);
+        let (a, b) = p.to_matrices();
+        assert_eq!((a.nrows(), a.ncols(), b.len()), (6, 3, 6));
+        let x = nalgebra::DVector::from_column_slice(&[1.0, 2.0, 3.0]);
+        assert!((&a * &x - &b).iter().all(|v| *v < 0.0));
         for f in p.facet_vertices() {
             assert_eq!(f.len(), 4);
         }

@@ -143,6 +143,22 @@ impl Pose {
         }
     }
 
+    /// As a nalgebra isometry.
+    pub fn to_isometry(&self) -> nalgebra::Isometry3<f64> {
+        nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::from(self.translation),
+            nalgebra::UnitQuaternion::from_rotation_matrix(&self.rotation),
+        )
+    }
+
+    /// From a nalgebra isometry.
+    pub fn from_isometry(iso: &nalgebra::Isometry3<f64>) -> Pose {
+        Pose {
+            rotation: iso.rotation.to_rotation_matrix(),
+            translation: iso.translation.vector,
+        }
+    }
+
     /// Whether all 12 numbers are finite.
     pub fn is_finite(&self) -> bool {
         self.translation.iter().all(|v| v.is_finite())
@@ -173,6 +189,9 @@ mod tests {
         let q = pose.to_coordinates();
         let back = Pose::from_coordinates(&q);
         assert!((back.rotation.matrix() - pose.rotation.matrix()).norm() < 1e-12);
+        let iso = Pose::from_isometry(&pose.to_isometry());
+        assert!((iso.rotation.matrix() - pose.rotation.matrix()).norm() < 1e-12);
+        assert!((iso.translation - pose.translation).norm() < 1e-15);
         let id = pose.compose(&pose.inverse());
         assert!((id.rotation.matrix() - Matrix3::identity()).norm() < 1e-12);
         assert!(id.translation.norm() < 1e-12);
