@@ -125,6 +125,9 @@ pub fn min_scaling_with(
     q_j: &[f64; 6],
     with_hessian: bool,
 ) -> Result<MinScaling> {
+    for (k, v) in q_i.iter().chain(q_j.iter()).enumerate() {
+        crate::error::check_finite(|| format!("minimum scaling: pose coordinate {k}"), *v)?;
+    }
     let (pose_i, pose_j) = (Pose::from_coordinates(q_i), Pose::from_coordinates(q_j));
     let (g, h, who) = lp_rows(poly_i, &pose_i, poly_j, &pose_j);
     let small = crate::small_lp::solve_small_lp(&Vector4::new(0.0, 0.0, 0.0, 1.0), &g, &h);
@@ -244,6 +247,12 @@ pub fn min_scaling_lp(
     poly_j: &Polytope,
     pose_j: &Pose,
 ) -> Result<(f64, Vector3<f64>)> {
+    if !pose_i.is_finite() || !pose_j.is_finite() {
+        return Err(GeometryError::NonFinite {
+            what: "minimum scaling: a pose".into(),
+            value: f64::NAN,
+        });
+    }
     let (g, h, _) = lp_rows(poly_i, pose_i, poly_j, pose_j);
     if let Some(s) = crate::small_lp::solve_small_lp(&Vector4::new(0.0, 0.0, 0.0, 1.0), &g, &h) {
         return Ok((s.z[3], Vector3::new(s.z[0], s.z[1], s.z[2])));

@@ -211,3 +211,30 @@ fn dedicated_simplex_matches_clarabel_on_all_pairs() {
         "{s:?}"
     );
 }
+
+#[test]
+fn non_finite_inputs_are_errors() {
+    let c = Polytope::cuboid(Vector3::new(0.1, 0.1, 0.1)).unwrap();
+    let bad = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert!(min_scaling(&c, &bad, &c, &[0.0; 6]).is_err());
+    let p = Pose::from_coordinates(&bad);
+    assert!(min_scaling_lp(&c, &p, &c, &Pose::identity()).is_err());
+    assert!(polytope_distance(&c, &p, &c, &Pose::identity()).is_err());
+    let s = mott_geometry::SmoothPolytope::new(&c, 2, mott_geometry::Smoothing::Paper).unwrap();
+    assert!(
+        mott_geometry::MottSolver::default()
+            .query(&s, &p, &s, &Pose::identity())
+            .is_err()
+    );
+    assert!(
+        mott_geometry::MottSolver::default()
+            .solve_from_direction(
+                &s,
+                &Pose::identity(),
+                &s,
+                &Pose::identity(),
+                &Vector3::zeros()
+            )
+            .is_err()
+    );
+}
