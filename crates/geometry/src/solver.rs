@@ -279,7 +279,12 @@ impl MottSolver {
         let (mut r, mut jac) = full_residual_jacobian(bi, pi, bj, pj, &z);
         let mut m = r.norm_squared();
         let mut it = 0;
-        while r.norm() > tol && it < self.options.max_iterations {
+        let max_it = if escape {
+            self.options.max_iterations
+        } else {
+            self.options.max_iterations.min(25)
+        };
+        while r.norm() > tol && it < max_it {
             it += 1;
             let dz = jac.lu().solve(&(-r))?;
             let z0 = z.to_vector();
