@@ -2,4 +2,5 @@
 //! being written).
 
 pub mod report;
+pub mod scene;
 pub use report::SolveReport;
