@@ -7,7 +7,9 @@
 //! timed), the minimum-scaling LP ([`crate::min_scaling`], timed) and,
 //! optionally, the Ipopt MOTT solve through `mott-program`
 //! ([`crate::program`], timed). Pairs whose smoothed set is empty are
-//! counted apart. The approximation error is the paper's Table I metric
+//! counted apart. Times are means over pairs of one pair's time (for the
+//! dedicated solver and the LP the median of three solves; Ipopt one).
+//! The approximation error is the paper's Table I metric
 //! `(phi_mott - phi_exact) / phi_exact` over the non-penetrating pairs.
 
 use crate::distance::polytope_distance;
@@ -211,11 +213,20 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
         .collect::<Result<Vec<_>>>()?;
     // minimum scaling does not depend on rho: time it once per pair
     let mut dcol = Vec::with_capacity(pairs.len());
-    let t0 = Instant::now();
+    let mut dcol_time = 0.0;
     for [a, b] in &pairs {
-        dcol.push(min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).map(|r| r.0 - 1.0));
+        let mut times = [0.0f64; 3];
+        let mut r = Err(crate::GeometryError::Empty);
+        for t_k in &mut times {
+            let t = Instant::now();
+            r = min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).map(|r| r.0 - 1.0);
+            *t_k = t.elapsed().as_secs_f64();
+        }
+        times.sort_by(f64::total_cmp);
+        dcol_time += times[1];
+        dcol.push(r);
     }
-    let dcol_us = t0.elapsed().as_secs_f64() * 1e6 / pairs.len().max(1) as f64;
+    let dcol_us = dcol_time * 1e6 / pairs.len().max(1) as f64;
     let dcol_failures = dcol.iter().filter(|r| r.is_err()).count();
     let solver = MottSolver::default();
     let mut summaries = Vec::new();
@@ -276,9 +287,17 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
                 }
                 let r = smooth_distance(&si, &a.pose, &sj, &b.pose, &[exact[p].normal])
                     .map_err(|e| e.context(format!("pair {p}, reference distance")))?;
-                let t = Instant::now();
-                let fast = solver.query(&si, &a.pose, &sj, &b.pose);
-                let dt = t.elapsed().as_secs_f64();
+                // the median of three solves: one pair's time without the
+                // noise of a cold cache or a preemption
+                let mut times = [0.0f64; 3];
+                let mut fast = Err(crate::GeometryError::Empty);
+                for t_k in &mut times {
+                    let t = Instant::now();
+                    fast = solver.query(&si, &a.pose, &sj, &b.pose);
+                    *t_k = t.elapsed().as_secs_f64();
+                }
+                times.sort_by(f64::total_cmp);
+                let dt = times[1];
                 let fast_phi = match &fast {
                     Ok(f) => Some(f.phi),
                     Err(_) => None,
