@@ -1157,3 +1157,150 @@ fn joint_values_round_trip() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn the_documented_example_is_a_valid_file() {
+    let doc = std::fs::read_to_string(repo().join("docs/scene-format.md")).unwrap();
+    let start = doc.find("```json\n").expect("an example") + "```json\n".len();
+    let text = &doc[start..start + doc[start..].find("```").unwrap()];
+    let file = SceneFile::parse(text, "docs/scene-format.md").unwrap();
+    // Its robot's URDF is only an example path ...
+    let err = SceneLoader::new()
+        .build(&file, "<doc>", Some(&repo()))
+        .unwrap_err();
+    assert!(matches!(err, SceneError::UrdfNotFound { .. }), "{err}");
+    // ... without the robot, the rest loads.
+    let mut file = file;
+    file.robots.clear();
+    file.groups.0.retain(|(g, _)| g != "arm_distal");
+    file.pairs
+        .retain(|[a, b]| !a.starts_with("arm") && !b.starts_with("arm"));
+    let s = SceneLoader::new().build(&file, "<doc>", None).unwrap();
+    assert_eq!(s.pair_names(), ["crate-post", "crate-slab"]);
+}
+
+// ---------------------------------------------------------------------------
+// No panic on any input: seeded mutations of the shipped files.
+
+/// A small deterministic generator (SplitMix64), so that a failure repeats.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// One random edit: a number replaced by an extreme one, a byte changed,
+/// a span deleted or duplicated, the text cut short.
+fn mutate(text: &str, rng: &mut Mix) -> String {
+    const NUMBERS: [&str; 14] = [
+        "0",
+        "-0.0",
+        "1",
+        "-1",
+        "2",
+        "1e-300",
+        "1e300",
+        "-1e300",
+        "1e20",
+        "3.0e9",
+        "0.5",
+        "99999999999999999999",
+        "-7",
+        "1e-9",
+    ];
+    let bytes = text.as_bytes();
+    match rng.below(5) {
+        0 | 1 => {
+            // Replace the k-th number.
+            let starts: Vec<usize> = (0..bytes.len())
+                .filter(|&i| {
+                    (bytes[i].is_ascii_digit() || bytes[i] == b'-')
+                        && (i == 0
+                            || !(bytes[i - 1].is_ascii_alphanumeric()
+                                || bytes[i - 1] == b'.'
+                                || bytes[i - 1] == b'_'))
+                })
+                .collect();
+            if starts.is_empty() {
+                return text.to_owned();
+            }
+            let s = starts[rng.below(starts.len())];
+            let mut e = s + 1;
+            while e < bytes.len() && (bytes[e].is_ascii_digit() || b".eE+-".contains(&bytes[e])) {
+                e += 1;
+            }
+            format!(
+                "{}{}{}",
+                &text[..s],
+                NUMBERS[rng.below(NUMBERS.len())],
+                &text[e..]
+            )
+        }
+        2 => {
+            let mut b = bytes.to_vec();
+            let i = rng.below(b.len());
+            b[i] = b"{}[],:\"0a-. \\"[rng.below(13)];
+            String::from_utf8_lossy(&b).into_owned()
+        }
+        3 => {
+            let i = rng.below(bytes.len());
+            let j = (i + rng.below(40)).min(bytes.len());
+            let mut b = bytes[..i].to_vec();
+            if rng.below(2) == 0 {
+                b.extend_from_slice(&bytes[i..j]);
+                b.extend_from_slice(&bytes[i..]);
+            } else {
+                b.extend_from_slice(&bytes[j..]);
+            }
+            String::from_utf8_lossy(&b).into_owned()
+        }
+        _ => String::from_utf8_lossy(&bytes[..rng.below(bytes.len())]).into_owned(),
+    }
+}
+
+#[test]
+fn mutated_scene_files_never_panic() {
+    let urdf = std::fs::read_to_string(repo().join("models/dual_panda.urdf")).unwrap();
+    let loader = SceneLoader::new().bundled_model("dual_panda", urdf);
+    let mut rng = Mix(20_251_214);
+    let (mut loaded, mut refused) = (0, 0);
+    for (name, cases) in [
+        ("freebody", 3000),
+        ("bookshelf", 3000),
+        ("drone", 3000),
+        ("dual_arm", 600),
+    ] {
+        let text =
+            std::fs::read_to_string(repo().join("scenes").join(format!("{name}.json"))).unwrap();
+        for case in 0..cases {
+            let mut t = mutate(&text, &mut rng);
+            if rng.below(3) == 0 {
+                t = mutate(&t, &mut rng);
+            }
+            let result = std::panic::catch_unwind(|| {
+                loader
+                    .load_str(&t, "<fuzz>", None)
+                    .map(|s| s.exact_clearances(&s.start).map(|_| ()))
+            });
+            match result {
+                Ok(Ok(Ok(()))) => loaded += 1,
+                Ok(Ok(Err(e))) | Ok(Err(e)) => {
+                    assert!(e.to_string().starts_with("<fuzz>"), "{e}");
+                    refused += 1;
+                }
+                Err(_) => panic!("{name} case {case} panicked on:\n{t}"),
+            }
+        }
+    }
+    eprintln!("mutated files: {loaded} loaded, {refused} refused");
+    assert!(loaded > 0 && refused > 0);
+}

@@ -328,13 +328,26 @@ impl Scene {
                         ),
                     });
                 };
-                polytope_distance(&bi.polytope, &poses[i], &bj.polytope, &poses[j])
-                    .map(|d| d.phi)
+                let context = || format!("pair ({}, {})", bi.name, bj.name);
+                let phi = polytope_distance(&bi.polytope, &poses[i], &bj.polytope, &poses[j])
                     .map_err(|source| SceneError::Geometry {
                         origin: self.source.clone(),
-                        context: format!("pair ({}, {})", bi.name, bj.name),
+                        context: context(),
                         source,
-                    })
+                    })?
+                    .phi;
+                if phi.is_nan() {
+                    return Err(SceneError::Geometry {
+                        origin: self.source.clone(),
+                        context: context(),
+                        source: mott_geometry::GeometryError::NonFinite {
+                            what: "the exact distance (are the coordinates absurdly large?)"
+                                .to_owned(),
+                            value: phi,
+                        },
+                    });
+                }
+                Ok(phi)
             })
             .collect()
     }
