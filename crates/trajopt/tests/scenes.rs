@@ -306,7 +306,7 @@ fn goals_are_reachable_under_the_limits() {
         assert!(needed <= (s.knots - 1) as f64, "{name}: {needed}");
         // And the check is tight: with ceil(needed) steps it loads, with
         // one step fewer it does not.
-        let enough = needed.ceil() as usize + 1;
+        let enough = (needed * (1.0 - 1e-9)).ceil() as usize + 1;
         let s = s.with_knots(enough).unwrap();
         let err = s.with_knots(enough - 1).unwrap_err();
         assert!(

@@ -505,8 +505,9 @@ impl Scene {
         let available = (self.knots - 1) as f64;
         for (k, ratio) in self.steps_needed().into_iter().enumerate() {
             if ratio > available * (1.0 + REACH_TOLERANCE) {
+                // Whole steps, forgiving the same rounding as the test above.
                 let needed = if ratio < 1e15 {
-                    ratio.ceil() as usize
+                    (ratio * (1.0 - REACH_TOLERANCE)).ceil() as usize
                 } else {
                     usize::MAX / 2
                 };
