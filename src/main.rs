@@ -23,6 +23,8 @@ enum Command {
     Static(commands::static_scene::Args),
     /// Forward kinematics of a URDF: the world pose of every link.
     Fk(commands::fk::Args),
+    /// Draw a saved result: filmstrip.png, convergence.png, viewer.html.
+    Render(commands::render::Args),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Static(args) => commands::static_scene::run(args),
         Command::Fk(args) => commands::fk::run(args),
+        Command::Render(args) => commands::render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
 //! The subcommands of `mott`, one module each.
 
 pub mod fk;
+pub mod progress;
+pub mod render;
 pub mod static_scene;
 
 /// The error every subcommand returns: a message for the user.
