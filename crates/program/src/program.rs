@@ -535,6 +535,27 @@ impl MathematicalProgram {
         Ok((&c.lower, &c.upper))
     }
 
+    /// Replaces the bounds of a constraint binding (Drake's
+    /// `UpdateLowerBound` / `set_bounds`), for example to tighten a margin
+    /// between solves. The bounds are validated like those of an add.
+    pub fn update_constraint_bounds(
+        &mut self,
+        binding: &Binding,
+        lb: impl BoundArg,
+        ub: impl BoundArg,
+    ) -> Result<(), ProgramError> {
+        self.check_binding(binding)?;
+        if binding.kind != BindingKind::Constraint {
+            return Err(ProgramError::UnknownBinding { index: binding.index });
+        }
+        let c = &self.constraints[binding.index];
+        let (lower, upper) = bounds(&c.name, &lb, &ub, c.rows())?;
+        let c = &mut self.constraints[binding.index];
+        c.lower = lower;
+        c.upper = upper;
+        Ok(())
+    }
+
     // ----- initial guess and options --------------------------------------
 
     /// Sets the initial guess of `vars`. Variables without a guess start at

@@ -450,3 +450,19 @@ fn ipopt_opt_in_the_working_directory_is_ignored() {
     std::fs::remove_dir_all(&dir).ok();
     assert!(r.unwrap().is_success());
 }
+
+#[test]
+fn constraint_bounds_can_be_updated_between_solves() {
+    let (mut prog, x) = one_var(1.0); // minimize x on [-2, 2]
+    let a = SparseMatrix::from_triplets(1, 1, &[(0, 0, 1.0)]).unwrap();
+    let c = prog.add_linear_constraint(&a, -1.0, INF, &x).unwrap();
+    let r = IpoptSolver::new().solve(&prog).unwrap();
+    assert!((r.x()[0] + 1.0).abs() < 1e-6);
+    prog.update_constraint_bounds(&c, 0.5, INF).unwrap();
+    let r = IpoptSolver::new().solve(&prog).unwrap();
+    assert!((r.x()[0] - 0.5).abs() < 1e-6);
+    let e = prog.update_constraint_bounds(&c, [1.0, 2.0], INF).unwrap_err();
+    assert!(matches!(e, ProgramError::DimensionMismatch { .. }), "{e}");
+    let e = prog.update_constraint_bounds(&c, 3.0, 1.0).unwrap_err();
+    assert!(matches!(e, ProgramError::InvertedBounds { .. }), "{e}");
+}
