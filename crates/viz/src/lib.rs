@@ -48,6 +48,11 @@ pub use viewer::{viewer_html, write_viewer};
 use mott_trajopt::SolveReport;
 use std::path::{Path, PathBuf};
 
+/// `docs/viewer.md`, whose Rust blocks are compiled as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/viewer.md")]
+pub struct ViewerDocs;
+
 /// How to draw. `Default` is what `mott solve --out` and `mott render` use.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderOptions {
