@@ -23,8 +23,10 @@
 //!   the Lagrangian are assembled from the per-binding patterns
 //!   ([`assembly`]); solver callbacks allocate nothing.
 //! - Backends: [`IpoptSolver`] (exact or limited-memory Hessian, any Ipopt
-//!   option, an intermediate callback) and [`NloptSolver`] (SLSQP, MMA,
-//!   CCSAQ, augmented Lagrangian).
+//!   option, an intermediate callback), [`NloptSolver`] (SLSQP, MMA,
+//!   CCSAQ, augmented Lagrangian) and [`InteriorPointSolver`] (a pure-Rust
+//!   interior-point method with its own sparse `L D L^T`, Ipopt's
+//!   algorithm and result conventions, no global lock).
 //!
 //! # A worked example: HS071
 //!
@@ -89,6 +91,7 @@ pub use program::{Binding, BindingKind, BoundArg, MathematicalProgram};
 pub use result::{
     ConstraintReport, IterationInfo, MathematicalProgramResult, SolutionResult, SolverDetails,
 };
+pub use solvers::interior_point::{InteriorPointSettings, InteriorPointSolver, WarmStart};
 pub use solvers::ipopt::{HessianApproximation, IpoptSettings, IpoptSolver, MuStrategy};
 pub use solvers::nlopt::{LocalAlgorithm, NloptAlgorithm, NloptSettings, NloptSolver};
 pub use solvers::{OptionValue, Solver, SolverId, SolverOptions};

@@ -3,6 +3,8 @@
 //! - [`ipopt`]: the system Ipopt (interior point, exact or limited-memory
 //!   Hessian). The main backend.
 //! - [`nlopt`]: the system NLopt (SLSQP, MMA, CCSAQ, augmented Lagrangian).
+//! - [`interior_point`]: a pure-Rust primal-dual interior-point method
+//!   (Ipopt's algorithm) with its own sparse `L D L^T`; no global lock.
 //!
 //! A backend reads the program through [`crate::assembly::Assembly`] (the
 //! sparse global Jacobian and Hessian built from the bindings) and knows
@@ -10,6 +12,7 @@
 //! module.
 
 mod finish;
+pub mod interior_point;
 pub mod ipopt;
 pub mod nlopt;
 
@@ -25,6 +28,8 @@ pub enum SolverId {
     Ipopt,
     /// The system NLopt.
     Nlopt,
+    /// The pure-Rust interior-point backend.
+    InteriorPoint,
 }
 
 impl fmt::Display for SolverId {
@@ -32,6 +37,7 @@ impl fmt::Display for SolverId {
         f.write_str(match self {
             SolverId::Ipopt => "Ipopt",
             SolverId::Nlopt => "NLopt",
+            SolverId::InteriorPoint => "InteriorPoint",
         })
     }
 }
@@ -98,6 +104,7 @@ impl fmt::Display for OptionValue {
 pub struct SolverOptions {
     ipopt: Vec<(String, OptionValue)>,
     nlopt: Vec<(String, OptionValue)>,
+    interior_point: Vec<(String, OptionValue)>,
 }
 
 impl SolverOptions {
@@ -106,6 +113,7 @@ impl SolverOptions {
         let list = match solver {
             SolverId::Ipopt => &mut self.ipopt,
             SolverId::Nlopt => &mut self.nlopt,
+            SolverId::InteriorPoint => &mut self.interior_point,
         };
         list.retain(|(n, _)| n != name);
         list.push((name.to_owned(), value));
@@ -116,6 +124,7 @@ impl SolverOptions {
         match solver {
             SolverId::Ipopt => &self.ipopt,
             SolverId::Nlopt => &self.nlopt,
+            SolverId::InteriorPoint => &self.interior_point,
         }
     }
 }

@@ -1,0 +1,1624 @@
+//! The primal-dual interior-point iteration (see the module docs of
+//! [`super`] for the method).
+//!
+//! Notation: the primal vector is `w = (x, s)` with one slack per
+//! constraint row (only the slacks of inequality rows move; an equality
+//! row's slack is its bound, a free row is ignored), the constraints are
+//! `c(w) = g(x) - s = 0`, `y` their multipliers and `zl`, `zu` the
+//! multipliers of the bounds of `w`. All quantities are of the scaled
+//! problem.
+
+use super::kkt::{Kkt, max_abs};
+use super::nlp::Nlp;
+use super::{InteriorPointSettings, ResolvedWarmStart};
+use crate::MuStrategy;
+use crate::assembly::{EvalFailure, EvalFailureKind, EvalStage};
+use crate::result::IterationInfo;
+use crate::solvers::finish::FailureLog;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::Instant;
+
+// Ipopt's defaults (Wächter & Biegler 2006, and the Ipopt options).
+const KAPPA_EPS: f64 = 10.0;
+const KAPPA_MU: f64 = 0.2;
+const THETA_MU: f64 = 1.5;
+const TAU_MIN: f64 = 0.99;
+const KAPPA_SIGMA: f64 = 1e10;
+const GAMMA_THETA: f64 = 1e-5;
+const GAMMA_PHI: f64 = 1e-8;
+const DELTA_SWITCH: f64 = 1.0;
+const S_THETA: f64 = 1.1;
+const S_PHI: f64 = 2.3;
+const ETA_PHI: f64 = 1e-8;
+const ALPHA_MIN_FRAC: f64 = 0.05;
+const MAX_SOC: usize = 4;
+const KAPPA_SOC: f64 = 0.99;
+const KAPPA_D: f64 = 1e-5;
+const S_MAX: f64 = 100.0;
+const BOUND_RELAX: f64 = 1e-8;
+const MU_MIN: f64 = 1e-11;
+const MU_MAX: f64 = 1e5;
+const DW_0: f64 = 1e-4;
+const DW_MIN: f64 = 1e-20;
+const DW_MAX: f64 = 1e40;
+const KW_MINUS: f64 = 1.0 / 3.0;
+const KW_PLUS: f64 = 8.0;
+const KW_PLUS_BAR: f64 = 100.0;
+const DC_BAR: f64 = 1e-8;
+const KAPPA_C: f64 = 0.25;
+const KAPPA_RESTO: f64 = 0.9;
+const MULT_INIT_MAX: f64 = 1e3;
+const BOUND_MULT_RESET: f64 = 1e3;
+const SINGULAR_RATIO: f64 = 1e-5;
+const ADAPTIVE_KKT_RED: f64 = 0.9999;
+const ADAPTIVE_REFS: usize = 4;
+const DIVERGING: f64 = 1e20;
+
+/// How the iteration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Status {
+    Solved,
+    Acceptable,
+    Infeasible,
+    IterationLimit,
+    TimeLimit,
+    UserStop,
+    RestorationFailed,
+    StepTooSmall,
+    Diverging,
+    StepFailed,
+    InvalidNumber,
+    InvalidProblem,
+    TooFewDegreesOfFreedom,
+    Panicked,
+}
+
+/// What the iteration returns (multipliers unscaled, Ipopt's signs).
+pub(super) struct Output {
+    pub status: Status,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub zl: Vec<f64>,
+    pub zu: Vec<f64>,
+    pub log: Vec<IterationInfo>,
+    pub dual_inf: f64,
+    pub failures: FailureLog,
+    pub fatal: Option<EvalFailure>,
+    pub factorizations: usize,
+    pub factor_nnz: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Row {
+    Eq,
+    Ineq,
+    Free,
+}
+
+enum Search {
+    Accepted,
+    Restoration,
+}
+
+/// The state of one solve.
+pub(super) struct Ipm<'a, 'p> {
+    set: &'a InteriorPointSettings,
+    nlp: Nlp<'a, 'p>,
+    callback: &'a mut dyn FnMut(&IterationInfo) -> bool,
+    started: Instant,
+    n: usize,
+    m: usize,
+    jr: Vec<usize>,
+    jc: Vec<usize>,
+    row: Vec<Row>,
+    /// Bounds of `w` (infinite where absent; relaxed).
+    wl: Vec<f64>,
+    wu: Vec<f64>,
+    hl: Vec<bool>,
+    hu: Vec<bool>,
+    /// Entries of `w` that never move: fixed variables, slacks of
+    /// equality and free rows.
+    fixed: Vec<bool>,
+    /// Original variable bounds (to project the final point).
+    x_lower: Vec<f64>,
+    x_upper: Vec<f64>,
+    // Iterate.
+    w: Vec<f64>,
+    y: Vec<f64>,
+    zl: Vec<f64>,
+    zu: Vec<f64>,
+    f: f64,
+    grad: Vec<f64>,
+    g: Vec<f64>,
+    c: Vec<f64>,
+    jac: Vec<f64>,
+    hess: Vec<f64>,
+    // Trial point.
+    wt: Vec<f64>,
+    gt: Vec<f64>,
+    ct: Vec<f64>,
+    ft: f64,
+    // Step.
+    dw: Vec<f64>,
+    dy: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    saved: [Vec<f64>; 4],
+    bg: Vec<f64>,
+    rs: Vec<f64>,
+    sigma: Vec<f64>,
+    jty: Vec<f64>,
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
+    diag_x: Vec<f64>,
+    diag_y: Vec<f64>,
+    kkt: Kkt,
+    delta_w: f64,
+    delta_w_last: f64,
+    delta_c: f64,
+    mu: f64,
+    tau: f64,
+    filter: Vec<(f64, f64)>,
+    theta_max: f64,
+    theta_min: f64,
+    iter: usize,
+    log: Vec<IterationInfo>,
+    last_alpha: f64,
+    acceptable_count: usize,
+    free_mode: bool,
+    kkt_refs: Vec<f64>,
+    fixed_mode_ref: f64,
+    last_dual_inf: f64,
+    /// Restoration: proximal weights and its own bound multipliers.
+    dr: Vec<f64>,
+    zlr: Vec<f64>,
+    zur: Vec<f64>,
+    mu_resto: f64,
+    mu_resto_sqrt: f64,
+}
+
+fn push_into(v: f64, l: f64, u: f64, push: f64, frac: f64) -> f64 {
+    let (hl, hu) = (l.is_finite(), u.is_finite());
+    let pl = if hu {
+        (push * l.abs().max(1.0)).min(frac * (u - l))
+    } else {
+        push * l.abs().max(1.0)
+    };
+    let pu = if hl {
+        (push * u.abs().max(1.0)).min(frac * (u - l))
+    } else {
+        push * u.abs().max(1.0)
+    };
+    let mut v = v;
+    if hl && hu && l + pl > u - pu {
+        return 0.5 * (l + u);
+    }
+    if hl {
+        v = v.max(l + pl);
+    }
+    if hu {
+        v = v.min(u - pu);
+    }
+    v
+}
+
+fn relax(v: f64, down: bool) -> f64 {
+    if !v.is_finite() {
+        return v;
+    }
+    let d = BOUND_RELAX * v.abs().max(1.0);
+    if down { v - d } else { v + d }
+}
+
+impl<'a, 'p> Ipm<'a, 'p> {
+    pub(super) fn new(
+        set: &'a InteriorPointSettings,
+        nlp: Nlp<'a, 'p>,
+        callback: &'a mut dyn FnMut(&IterationInfo) -> bool,
+        started: Instant,
+    ) -> Self {
+        let asm = &*nlp.asm;
+        let (n, m) = (asm.n, asm.m);
+        let nw = n + m;
+        let row: Vec<Row> = (0..m)
+            .map(|k| {
+                let (l, u) = (asm.g_lower[k], asm.g_upper[k]);
+                if l == u {
+                    Row::Eq
+                } else if l == f64::NEG_INFINITY && u == f64::INFINITY {
+                    Row::Free
+                } else {
+                    Row::Ineq
+                }
+            })
+            .collect();
+        let mut fixed = vec![false; nw];
+        for i in 0..n {
+            fixed[i] = asm.x_lower[i] == asm.x_upper[i];
+        }
+        for k in 0..m {
+            fixed[n + k] = row[k] != Row::Ineq;
+        }
+        let free_row: Vec<bool> = row.iter().map(|&r| r == Row::Free).collect();
+        let kkt = Kkt::new(
+            n,
+            m,
+            (&asm.hess_rows, &asm.hess_cols),
+            (&asm.jac_rows, &asm.jac_cols),
+            &fixed[..n],
+            &free_row,
+        );
+        let z = || vec![0.0; nw];
+        Self {
+            set,
+            callback,
+            started,
+            n,
+            m,
+            jr: asm.jac_rows.clone(),
+            jc: asm.jac_cols.clone(),
+            row,
+            wl: vec![f64::NEG_INFINITY; nw],
+            wu: vec![f64::INFINITY; nw],
+            hl: vec![false; nw],
+            hu: vec![false; nw],
+            fixed,
+            x_lower: asm.x_lower.clone(),
+            x_upper: asm.x_upper.clone(),
+            w: z(),
+            y: vec![0.0; m],
+            zl: z(),
+            zu: z(),
+            f: 0.0,
+            grad: vec![0.0; n],
+            g: vec![0.0; m],
+            c: vec![0.0; m],
+            jac: vec![0.0; asm.jac_nnz()],
+            hess: vec![0.0; asm.hess_nnz()],
+            wt: z(),
+            gt: vec![0.0; m],
+            ct: vec![0.0; m],
+            ft: 0.0,
+            dw: z(),
+            dy: vec![0.0; m],
+            dzl: z(),
+            dzu: z(),
+            saved: [z(), vec![0.0; m], z(), z()],
+            bg: z(),
+            rs: vec![0.0; m],
+            sigma: z(),
+            jty: vec![0.0; n],
+            rhs: vec![0.0; nw],
+            sol: vec![0.0; nw],
+            diag_x: vec![0.0; n],
+            diag_y: vec![0.0; m],
+            kkt,
+            delta_w: 0.0,
+            delta_w_last: 0.0,
+            delta_c: 0.0,
+            mu: set.mu_init,
+            tau: TAU_MIN.max(1.0 - set.mu_init),
+            filter: Vec::new(),
+            theta_max: 0.0,
+            theta_min: 0.0,
+            iter: 0,
+            log: Vec::new(),
+            last_alpha: f64::NAN,
+            acceptable_count: 0,
+            free_mode: set.mu_strategy == MuStrategy::Adaptive,
+            kkt_refs: Vec::new(),
+            fixed_mode_ref: f64::INFINITY,
+            last_dual_inf: f64::NAN,
+            dr: z(),
+            zlr: z(),
+            zur: z(),
+            mu_resto: 0.0,
+            mu_resto_sqrt: 0.0,
+            nlp,
+        }
+    }
+
+    /// Runs the method from `x0` (inside the original bounds).
+    pub(super) fn run(mut self, x0: &[f64], warm: Option<&ResolvedWarmStart>) -> Output {
+        let status = match self.initialize(x0, warm) {
+            Ok(()) => self.main_loop(),
+            Err(s) => s,
+        };
+        self.output(status)
+    }
+
+    fn stop_for_failure(&self) -> Status {
+        if self.nlp.fatal.is_some() {
+            Status::Panicked
+        } else {
+            Status::InvalidNumber
+        }
+    }
+
+    // ----- set-up ---------------------------------------------------------
+
+    fn initialize(&mut self, x0: &[f64], warm: Option<&ResolvedWarmStart>) -> Result<(), Status> {
+        let (n, m) = (self.n, self.m);
+        for i in 0..n {
+            if self.x_lower[i] > self.x_upper[i] {
+                return Err(Status::InvalidProblem);
+            }
+        }
+        let free_x = (0..n).filter(|&i| !self.fixed[i]).count();
+        let eq_rows = self.row.iter().filter(|&&r| r == Row::Eq).count();
+        if eq_rows > free_x {
+            return Err(Status::TooFewDegreesOfFreedom);
+        }
+        self.w[..n].copy_from_slice(x0);
+        // Scaling from the derivatives at the start.
+        if !self.nlp.grad(&self.w[..n], &mut self.grad) {
+            return Err(self.stop_for_failure());
+        }
+        if !self.nlp.jac(&self.w[..n], &mut self.jac) {
+            return Err(self.stop_for_failure());
+        }
+        let max_g = self.set.nlp_scaling_max_gradient;
+        let gmax = max_abs(&self.grad);
+        self.nlp.obj_scale = if gmax > max_g {
+            (max_g / gmax).max(1e-8)
+        } else {
+            1.0
+        };
+        let mut row_max = vec![0.0f64; m];
+        for (e, &r) in self.jr.iter().enumerate() {
+            if !self.fixed[self.jc[e]] {
+                row_max[r] = row_max[r].max(self.jac[e].abs());
+            }
+        }
+        for k in 0..m {
+            self.nlp.row_scale[k] = if row_max[k] > max_g {
+                (max_g / row_max[k]).max(1e-8)
+            } else {
+                1.0
+            };
+        }
+        // Bounds of w, relaxed.
+        for i in 0..n {
+            if self.fixed[i] {
+                continue;
+            }
+            self.wl[i] = relax(self.x_lower[i], true);
+            self.wu[i] = relax(self.x_upper[i], false);
+        }
+        for k in 0..m {
+            let s = self.nlp.row_scale[k];
+            let (l, u) = (self.nlp.asm.g_lower[k] * s, self.nlp.asm.g_upper[k] * s);
+            match self.row[k] {
+                Row::Ineq => {
+                    self.wl[n + k] = relax(l, true);
+                    self.wu[n + k] = relax(u, false);
+                }
+                Row::Eq => self.w[n + k] = l,
+                Row::Free => {}
+            }
+        }
+        for i in 0..n + m {
+            self.hl[i] = !self.fixed[i] && self.wl[i].is_finite();
+            self.hu[i] = !self.fixed[i] && self.wu[i].is_finite();
+        }
+        // Starting point strictly inside the bounds.
+        let (push, frac) = match warm {
+            Some(_) => (self.set.warm_start_bound_push, self.set.warm_start_bound_push),
+            None => (self.set.bound_push, self.set.bound_frac),
+        };
+        for i in 0..n {
+            if !self.fixed[i] {
+                self.w[i] = push_into(self.w[i], self.wl[i], self.wu[i], push, frac);
+            }
+        }
+        if !self.evaluate_all_at_w() {
+            return Err(self.stop_for_failure());
+        }
+        for k in 0..m {
+            if self.row[k] == Row::Ineq {
+                self.w[n + k] = push_into(self.g[k], self.wl[n + k], self.wu[n + k], push, frac);
+            }
+        }
+        self.update_c();
+        // Multipliers.
+        for i in 0..n + m {
+            self.zl[i] = if self.hl[i] { 1.0 } else { 0.0 };
+            self.zu[i] = if self.hu[i] { 1.0 } else { 0.0 };
+        }
+        match warm {
+            Some(ws) => {
+                let so = self.nlp.obj_scale;
+                let floor = self.set.warm_start_mult_bound_push;
+                for i in 0..n {
+                    if self.hl[i] {
+                        self.zl[i] = (ws.z_lower[i] * so).max(floor);
+                    }
+                    if self.hu[i] {
+                        self.zu[i] = (ws.z_upper[i] * so).max(floor);
+                    }
+                }
+                for k in 0..m {
+                    if self.row[k] == Row::Free {
+                        continue;
+                    }
+                    // y_scaled = y * obj_scale / row_scale.
+                    let yk = ws.y[k] * so / self.nlp.row_scale[k];
+                    self.y[k] = if yk.is_finite() { yk } else { 0.0 };
+                    if self.row[k] == Row::Ineq {
+                        // -y - zl + zu = 0 for the slack.
+                        let i = n + k;
+                        if self.hl[i] {
+                            self.zl[i] = (-self.y[k]).max(floor);
+                        }
+                        if self.hu[i] {
+                            self.zu[i] = self.y[k].max(floor);
+                        }
+                    }
+                }
+            }
+            None => self.least_squares_multipliers(),
+        }
+        let theta0 = self.theta(&self.c);
+        self.theta_max = 1e4 * theta0.max(1.0);
+        self.theta_min = 1e-4 * theta0.max(1.0);
+        Ok(())
+    }
+
+    /// Evaluates f, g, gradient and Jacobian at `w` (x part).
+    fn evaluate_all_at_w(&mut self) -> bool {
+        let x = &self.w[..self.n];
+        match self.nlp.f(x) {
+            Some(f) => self.f = f,
+            None => return false,
+        }
+        self.nlp.g(x, &mut self.g) && self.nlp.grad(x, &mut self.grad) && self.nlp.jac(x, &mut self.jac)
+    }
+
+    fn update_c(&mut self) {
+        let n = self.n;
+        for k in 0..self.m {
+            self.c[k] = if self.row[k] == Row::Free {
+                0.0
+            } else {
+                self.g[k] - self.w[n + k]
+            };
+        }
+    }
+
+    fn theta(&self, c: &[f64]) -> f64 {
+        c.iter().map(|v| v.abs()).sum()
+    }
+
+    /// `y` by least squares on the dual equations (kept at zero when
+    /// large, as Ipopt does).
+    fn least_squares_multipliers(&mut self) {
+        let (n, m) = (self.n, self.m);
+        if m == 0 {
+            return;
+        }
+        self.jty.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            self.diag_x[i] = 1.0;
+            self.rhs[i] = if self.fixed[i] {
+                0.0
+            } else {
+                -(self.grad[i] - self.zl[i] + self.zu[i])
+            };
+        }
+        for k in 0..m {
+            let i = n + k;
+            match self.row[k] {
+                Row::Ineq => {
+                    self.diag_y[k] = 1.0;
+                    self.rhs[i] = self.zl[i] - self.zu[i];
+                }
+                _ => {
+                    self.diag_y[k] = 0.0;
+                    self.rhs[i] = 0.0;
+                }
+            }
+        }
+        self.kkt
+            .assemble(None, &self.jac, &self.diag_x, &self.diag_y);
+        self.kkt.factorize();
+        let ratio = self.kkt.solve(&self.rhs, &mut self.sol);
+        let y = &self.sol[n..];
+        if ratio > SINGULAR_RATIO || max_abs(y) > MULT_INIT_MAX || y.iter().any(|v| !v.is_finite())
+        {
+            self.y.iter_mut().for_each(|v| *v = 0.0);
+        } else {
+            self.y.copy_from_slice(y);
+            for k in 0..m {
+                if self.row[k] == Row::Free {
+                    self.y[k] = 0.0;
+                }
+            }
+        }
+    }
+
+    // ----- residuals ------------------------------------------------------
+
+    fn sl(&self, w: &[f64], i: usize) -> f64 {
+        w[i] - self.wl[i]
+    }
+
+    fn su(&self, w: &[f64], i: usize) -> f64 {
+        self.wu[i] - w[i]
+    }
+
+    /// `J^T y` into `jty`.
+    fn compute_jty(&mut self, y_is_c: bool) {
+        self.jty.iter_mut().for_each(|v| *v = 0.0);
+        let y = if y_is_c { &self.c } else { &self.y };
+        for (e, (&r, &col)) in self.jr.iter().zip(&self.jc).enumerate() {
+            self.jty[col] += self.jac[e] * y[r];
+        }
+    }
+
+    /// Scaled dual infeasibility (without the barrier terms), primal
+    /// infeasibility (max norm) and complementarity `max |S z - mu|`.
+    fn errors(&mut self, mu: f64) -> (f64, f64, f64) {
+        self.compute_jty(false);
+        let n = self.n;
+        let mut du: f64 = 0.0;
+        for i in 0..n {
+            if !self.fixed[i] {
+                du = du.max((self.grad[i] + self.jty[i] - self.zl[i] + self.zu[i]).abs());
+            }
+        }
+        for k in 0..self.m {
+            if self.row[k] == Row::Ineq {
+                let i = n + k;
+                du = du.max((-self.y[k] - self.zl[i] + self.zu[i]).abs());
+            }
+        }
+        let pr = max_abs(&self.c);
+        let mut co: f64 = 0.0;
+        for i in 0..n + self.m {
+            if self.hl[i] {
+                co = co.max((self.sl(&self.w, i) * self.zl[i] - mu).abs());
+            }
+            if self.hu[i] {
+                co = co.max((self.su(&self.w, i) * self.zu[i] - mu).abs());
+            }
+        }
+        (du, pr, co)
+    }
+
+    /// Ipopt's `s_d`, `s_c` scaling of the optimality error.
+    fn error_scales(&self) -> (f64, f64) {
+        let mut zsum = 0.0;
+        let mut nz = 0usize;
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                zsum += self.zl[i].abs();
+                nz += 1;
+            }
+            if self.hu[i] {
+                zsum += self.zu[i].abs();
+                nz += 1;
+            }
+        }
+        let ysum: f64 = self.y.iter().map(|v| v.abs()).sum();
+        let ny = self.row.iter().filter(|&&r| r != Row::Free).count();
+        let sd = if ny + nz > 0 {
+            S_MAX.max((ysum + zsum) / (ny + nz) as f64) / S_MAX
+        } else {
+            1.0
+        };
+        let sc = if nz > 0 {
+            S_MAX.max(zsum / nz as f64) / S_MAX
+        } else {
+            1.0
+        };
+        (sd, sc)
+    }
+
+    fn optimality_error(&mut self, mu: f64) -> f64 {
+        let (du, pr, co) = self.errors(mu);
+        let (sd, sc) = self.error_scales();
+        (du / sd).max(pr).max(co / sc)
+    }
+
+    /// Unscaled largest constraint violation.
+    fn unscaled_violation(&self, c: &[f64]) -> f64 {
+        c.iter()
+            .zip(&self.nlp.row_scale)
+            .map(|(v, s)| (v / s).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The barrier function at `w` with objective `f`.
+    fn barrier(&self, w: &[f64], f: f64, mu: f64) -> f64 {
+        let mut phi = f;
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                let s = self.sl(w, i);
+                phi -= mu * s.ln();
+                if !self.hu[i] {
+                    phi += KAPPA_D * mu * s;
+                }
+            }
+            if self.hu[i] {
+                let s = self.su(w, i);
+                phi -= mu * s.ln();
+                if !self.hl[i] {
+                    phi += KAPPA_D * mu * s;
+                }
+            }
+        }
+        if phi.is_nan() { f64::INFINITY } else { phi }
+    }
+
+    /// Gradient of the barrier terms (and of `f` when `with_f`) into `bg`.
+    fn barrier_gradient(&mut self, mu: f64, with_f: bool) {
+        let n = self.n;
+        for i in 0..n + self.m {
+            let mut v = if with_f && i < n { self.grad[i] } else { 0.0 };
+            if self.hl[i] {
+                v -= mu / self.sl(&self.w, i);
+                if !self.hu[i] {
+                    v += KAPPA_D * mu;
+                }
+            }
+            if self.hu[i] {
+                v += mu / self.su(&self.w, i);
+                if !self.hl[i] {
+                    v -= KAPPA_D * mu;
+                }
+            }
+            self.bg[i] = if self.fixed[i] { 0.0 } else { v };
+        }
+    }
+
+    // ----- the main loop --------------------------------------------------
+
+    fn main_loop(&mut self) -> Status {
+        loop {
+            let (du, pr, co) = self.errors(0.0);
+            let (sd, sc) = self.error_scales();
+            let e0 = (du / sd).max(pr).max(co / sc);
+            let so = self.nlp.obj_scale;
+            let pr_unscaled = self.unscaled_violation(&self.c);
+            self.last_dual_inf = du / so;
+            if !self.report(false) {
+                return if self.nlp.fatal.is_some() {
+                    Status::Panicked
+                } else {
+                    Status::UserStop
+                };
+            }
+            let unscaled_ok = pr_unscaled <= self.set.constr_viol_tol
+                && du / so <= self.set.dual_inf_tol
+                && co / so <= self.set.compl_inf_tol;
+            if e0 <= self.set.tol && unscaled_ok {
+                return Status::Solved;
+            }
+            if e0 <= self.set.acceptable_tol && pr_unscaled <= 1e-2 && co / so <= 1e-2 {
+                self.acceptable_count += 1;
+                if self.acceptable_count >= self.set.acceptable_iter {
+                    return Status::Acceptable;
+                }
+            } else {
+                self.acceptable_count = 0;
+            }
+            if self.iter >= self.set.max_iter {
+                return Status::IterationLimit;
+            }
+            if self.out_of_time() {
+                return Status::TimeLimit;
+            }
+            if max_abs(&self.w[..self.n]) > DIVERGING {
+                return Status::Diverging;
+            }
+            if self.set.mu_strategy == MuStrategy::Adaptive {
+                self.adaptive_mode_check(e0);
+            }
+            if !self.free_mode {
+                self.monotone_update();
+            }
+            if !self.nlp.hess(&self.w[..self.n], 1.0, &self.y, &mut self.hess) {
+                return self.stop_for_failure();
+            }
+            self.compute_sigma(None);
+            if self.factorize_with_correction(false).is_err() {
+                return Status::StepFailed;
+            }
+            if self.free_mode {
+                if !self.newton_step(0.0, false) {
+                    return Status::StepFailed;
+                }
+                self.mu = self.probe_mu();
+                self.tau = TAU_MIN.max(1.0 - self.mu);
+                self.filter.clear();
+            }
+            if !self.newton_step(self.mu, false) {
+                return Status::StepFailed;
+            }
+            match self.line_search() {
+                Ok(Search::Accepted) => {}
+                Ok(Search::Restoration) => {
+                    if let Err(s) = self.restoration() {
+                        return s;
+                    }
+                    continue;
+                }
+                Err(s) => return s,
+            }
+            self.iter += 1;
+        }
+    }
+
+    fn out_of_time(&self) -> bool {
+        self.set
+            .max_wall_time
+            .is_some_and(|t| self.started.elapsed().as_secs_f64() > t)
+    }
+
+    /// Decreases mu while the barrier problem is solved (Fiacco-McCormick).
+    fn monotone_update(&mut self) {
+        let mu_floor = (self.set.tol / 10.0).min(MU_MIN.max(self.set.tol / 10.0));
+        loop {
+            let e_mu = self.optimality_error(self.mu);
+            if e_mu > KAPPA_EPS * self.mu || self.mu <= mu_floor {
+                break;
+            }
+            let new = mu_floor.max((KAPPA_MU * self.mu).min(self.mu.powf(THETA_MU)));
+            if new >= self.mu {
+                break;
+            }
+            self.mu = new;
+            self.tau = TAU_MIN.max(1.0 - self.mu);
+            self.filter.clear();
+            if self.set.mu_strategy == MuStrategy::Adaptive
+                && e_mu <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
+                && self.optimality_error(0.0) <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
+            {
+                // Enough progress in the fixed mode: back to the free mode.
+                self.free_mode = true;
+                self.kkt_refs.clear();
+                break;
+            }
+        }
+    }
+
+    /// The adaptive strategy's globalization: in the free mode, the
+    /// optimality error must decrease against the last few accepted
+    /// values, or the method switches to the monotone (fixed) mode.
+    fn adaptive_mode_check(&mut self, e0: f64) {
+        if !self.free_mode {
+            return;
+        }
+        let reference = self.kkt_refs.iter().copied().fold(f64::INFINITY, f64::min);
+        if self.kkt_refs.is_empty() || e0 <= ADAPTIVE_KKT_RED * reference {
+            self.kkt_refs.push(e0);
+            if self.kkt_refs.len() > ADAPTIVE_REFS {
+                self.kkt_refs.remove(0);
+            }
+        } else {
+            self.free_mode = false;
+            self.fixed_mode_ref = e0;
+            self.mu = MU_MIN.max(0.8 * self.average_complementarity());
+            self.tau = TAU_MIN.max(1.0 - self.mu);
+            self.filter.clear();
+        }
+    }
+
+    fn average_complementarity(&self) -> f64 {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                sum += self.sl(&self.w, i) * self.zl[i];
+                count += 1;
+            }
+            if self.hu[i] {
+                sum += self.su(&self.w, i) * self.zu[i];
+                count += 1;
+            }
+        }
+        if count == 0 { 0.0 } else { sum / count as f64 }
+    }
+
+    /// Mehrotra's probing: the complementarity after the affine-scaling
+    /// step (in `dw`, `dz*`) gives the centering `sigma = (mu_aff /
+    /// mu_avg)^3`.
+    fn probe_mu(&mut self) -> f64 {
+        let avg = self.average_complementarity();
+        if avg == 0.0 {
+            return MU_MIN;
+        }
+        let ap = self.max_primal_step(1.0);
+        let ad = self.max_dual_step(1.0);
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                sum += (self.sl(&self.w, i) + ap * self.dw[i]) * (self.zl[i] + ad * self.dzl[i]);
+                count += 1;
+            }
+            if self.hu[i] {
+                sum += (self.su(&self.w, i) - ap * self.dw[i]) * (self.zu[i] + ad * self.dzu[i]);
+                count += 1;
+            }
+        }
+        let aff = (sum / count as f64).max(0.0);
+        let sigma = (aff / avg).powi(3).min(1.0);
+        let floor = MU_MIN.max(self.set.tol / 10.0).min(MU_MIN);
+        (sigma * avg).clamp(floor, MU_MAX)
+    }
+
+    // ----- the Newton system ---------------------------------------------
+
+    /// Barrier Hessian `Sigma` from the bound multipliers (`zr`: the
+    /// restoration's multipliers instead of the main ones).
+    fn compute_sigma(&mut self, resto: Option<()>) {
+        for i in 0..self.n + self.m {
+            let (zl, zu) = if resto.is_some() {
+                (self.zlr[i], self.zur[i])
+            } else {
+                (self.zl[i], self.zu[i])
+            };
+            let mut s = 0.0;
+            if self.hl[i] {
+                s += zl / self.sl(&self.w, i);
+            }
+            if self.hu[i] {
+                s += zu / self.su(&self.w, i);
+            }
+            self.sigma[i] = s;
+        }
+    }
+
+    /// The effective diagonal of slack `i` (eliminated from the system).
+    fn slack_diag(&self, i: usize, resto: bool) -> f64 {
+        let prox = if resto { self.resto_zeta() * self.dr[i] * self.dr[i] } else { 0.0 };
+        self.sigma[i] + prox + self.delta_w
+    }
+
+    fn resto_zeta(&self) -> f64 {
+        self.mu_resto_sqrt
+    }
+
+    fn assemble(&mut self, resto: bool) {
+        let n = self.n;
+        let zeta = if resto { self.resto_zeta() } else { 0.0 };
+        for i in 0..n {
+            self.diag_x[i] = self.sigma[i] + self.delta_w + zeta * self.dr[i] * self.dr[i];
+        }
+        for k in 0..self.m {
+            let base = if resto { 1.0 } else { 0.0 };
+            self.diag_y[k] = base
+                + self.delta_c
+                + if self.row[k] == Row::Ineq {
+                    1.0 / self.slack_diag(n + k, resto)
+                } else {
+                    0.0
+                };
+        }
+        self.kkt
+            .assemble(Some(&self.hess), &self.jac, &self.diag_x, &self.diag_y);
+    }
+
+    /// Factorizes with Ipopt's inertia correction: `delta_w` is raised
+    /// until the inertia is `(n, m)`; a numerically singular matrix first
+    /// gets `delta_c > 0`.
+    fn factorize_with_correction(&mut self, resto: bool) -> Result<(), ()> {
+        self.delta_w = 0.0;
+        self.delta_c = 0.0;
+        loop {
+            self.assemble(resto);
+            let inertia = self.kkt.factorize();
+            let right = self.kkt.inertia_is_right(inertia);
+            if right && inertia.replaced == 0 {
+                break;
+            }
+            if inertia.replaced > 0 && self.delta_c == 0.0 {
+                self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
+                if right {
+                    continue;
+                }
+            }
+            if right && self.delta_w > 0.0 {
+                break;
+            }
+            self.increase_delta_w()?;
+        }
+        if self.delta_w > 0.0 {
+            self.delta_w_last = self.delta_w;
+        }
+        Ok(())
+    }
+
+    fn increase_delta_w(&mut self) -> Result<(), ()> {
+        self.delta_w = if self.delta_w == 0.0 {
+            if self.delta_w_last == 0.0 {
+                DW_0
+            } else {
+                DW_MIN.max(KW_MINUS * self.delta_w_last)
+            }
+        } else if self.delta_w_last == 0.0 {
+            KW_PLUS_BAR * self.delta_w
+        } else {
+            KW_PLUS * self.delta_w
+        };
+        if self.set.print_level >= 3 {
+            println!("    inertia correction: delta_w = {:.2e}", self.delta_w);
+        }
+        if self.delta_w > DW_MAX { Err(()) } else { Ok(()) }
+    }
+
+    /// Solves for the step with barrier parameter `mu` (the constraint
+    /// part of the right-hand side is `c`, or `ct` for a second-order
+    /// correction). Retries with more regularization when the solve is
+    /// inaccurate. Writes `dw`, `dy`, `dzl`, `dzu`.
+    fn newton_step(&mut self, mu: f64, soc: bool) -> bool {
+        for _attempt in 0..8 {
+            if self.solve_step(mu, soc, false) {
+                return true;
+            }
+            // Numerically singular: regularize more and refactorize.
+            if self.delta_c == 0.0 {
+                self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
+            } else if self.increase_delta_w().is_err() {
+                return false;
+            }
+            self.assemble(false);
+            self.kkt.factorize();
+        }
+        false
+    }
+
+    /// One solve of the Newton system; false when inaccurate.
+    fn solve_step(&mut self, mu: f64, soc: bool, resto: bool) -> bool {
+        let n = self.n;
+        if resto {
+            self.barrier_gradient(mu, false);
+        } else {
+            self.barrier_gradient(mu, true);
+            self.compute_jty(false);
+        }
+        for i in 0..n {
+            self.rhs[i] = if self.fixed[i] {
+                0.0
+            } else if resto {
+                -self.bg[i]
+            } else {
+                -(self.bg[i] + self.jty[i])
+            };
+        }
+        for k in 0..self.m {
+            let i = n + k;
+            let ck = if soc { self.ct[k] } else { self.c[k] };
+            match self.row[k] {
+                Row::Ineq => {
+                    let r = if resto { self.bg[i] } else { self.bg[i] - self.y[k] };
+                    self.rs[k] = r;
+                    self.rhs[i] = -ck - r / self.slack_diag(i, resto);
+                }
+                Row::Eq => self.rhs[i] = -ck,
+                Row::Free => self.rhs[i] = 0.0,
+            }
+        }
+        let ratio = self.kkt.solve(&self.rhs, &mut self.sol);
+        if !(ratio <= SINGULAR_RATIO) {
+            if self.set.print_level >= 3 {
+                println!("    inaccurate solve: residual ratio {ratio:.2e}");
+            }
+            return false;
+        }
+        self.dw[..n].copy_from_slice(&self.sol[..n]);
+        for k in 0..self.m {
+            let i = n + k;
+            self.dy[k] = self.sol[i];
+            self.dw[i] = if self.row[k] == Row::Ineq {
+                (self.sol[i] - self.rs[k]) / self.slack_diag(i, resto)
+            } else {
+                0.0
+            };
+            if self.row[k] == Row::Free {
+                self.dy[k] = 0.0;
+            }
+        }
+        for i in 0..n {
+            if self.fixed[i] {
+                self.dw[i] = 0.0;
+            }
+        }
+        for i in 0..n + self.m {
+            let (zl, zu) = if resto {
+                (self.zlr[i], self.zur[i])
+            } else {
+                (self.zl[i], self.zu[i])
+            };
+            self.dzl[i] = if self.hl[i] {
+                let s = self.sl(&self.w, i);
+                (mu - zl * s - zl * self.dw[i]) / s
+            } else {
+                0.0
+            };
+            self.dzu[i] = if self.hu[i] {
+                let s = self.su(&self.w, i);
+                (mu - zu * s + zu * self.dw[i]) / s
+            } else {
+                0.0
+            };
+        }
+        true
+    }
+
+    /// Largest step in `(0, 1]` keeping `w` a fraction `tau` inside its
+    /// bounds.
+    fn max_primal_step(&self, tau: f64) -> f64 {
+        let mut a: f64 = 1.0;
+        for i in 0..self.n + self.m {
+            let d = self.dw[i];
+            if self.hl[i] && d < 0.0 {
+                a = a.min(-tau * self.sl(&self.w, i) / d);
+            }
+            if self.hu[i] && d > 0.0 {
+                a = a.min(tau * self.su(&self.w, i) / d);
+            }
+        }
+        a
+    }
+
+    fn max_dual_step_of(&self, tau: f64, zl: &[f64], zu: &[f64]) -> f64 {
+        let mut a: f64 = 1.0;
+        for i in 0..self.n + self.m {
+            if self.hl[i] && self.dzl[i] < 0.0 {
+                a = a.min(-tau * zl[i] / self.dzl[i]);
+            }
+            if self.hu[i] && self.dzu[i] < 0.0 {
+                a = a.min(-tau * zu[i] / self.dzu[i]);
+            }
+        }
+        a
+    }
+
+    fn max_dual_step(&self, tau: f64) -> f64 {
+        self.max_dual_step_of(tau, &self.zl, &self.zu)
+    }
+
+    // ----- the filter line search ----------------------------------------
+
+    /// Evaluates f and c at `wt`; false on a failed evaluation.
+    fn evaluate_trial(&mut self) -> bool {
+        let n = self.n;
+        let x = &self.wt[..n];
+        match self.nlp.f(x) {
+            Some(f) => self.ft = f,
+            None => return false,
+        }
+        if !self.nlp.g(x, &mut self.gt) {
+            return false;
+        }
+        for k in 0..self.m {
+            self.ct[k] = if self.row[k] == Row::Free {
+                0.0
+            } else {
+                self.gt[k] - self.wt[n + k]
+            };
+        }
+        true
+    }
+
+    fn set_trial(&mut self, alpha: f64) {
+        for i in 0..self.n + self.m {
+            self.wt[i] = self.w[i] + alpha * self.dw[i];
+        }
+    }
+
+    fn in_filter(&self, theta: f64, phi: f64) -> bool {
+        self.filter.iter().any(|&(t, p)| theta >= t && phi >= p)
+    }
+
+    /// Filter acceptance of a trial point; `Some(f_type)` when accepted.
+    fn acceptable(
+        &self,
+        theta_t: f64,
+        phi_t: f64,
+        (theta0, phi0, dphi): (f64, f64, f64),
+        alpha: f64,
+    ) -> Option<bool> {
+        if !(theta_t <= self.theta_max) || !phi_t.is_finite() || self.in_filter(theta_t, phi_t) {
+            return None;
+        }
+        let slack = 10.0 * f64::EPSILON * phi0.abs();
+        let switching =
+            dphi < 0.0 && alpha * (-dphi).powf(S_PHI) > DELTA_SWITCH * theta0.powf(S_THETA);
+        if switching && theta0 <= self.theta_min {
+            (phi_t - phi0 - ETA_PHI * alpha * dphi <= slack).then_some(true)
+        } else {
+            (theta_t <= (1.0 - GAMMA_THETA) * theta0 || phi_t - (phi0 - GAMMA_PHI * theta0) <= slack)
+                .then_some(false)
+        }
+    }
+
+    fn save_step(&mut self) {
+        self.saved[0].copy_from_slice(&self.dw);
+        self.saved[1].copy_from_slice(&self.dy);
+        self.saved[2].copy_from_slice(&self.dzl);
+        self.saved[3].copy_from_slice(&self.dzu);
+    }
+
+    fn restore_step(&mut self) {
+        self.dw.copy_from_slice(&self.saved[0]);
+        self.dy.copy_from_slice(&self.saved[1]);
+        self.dzl.copy_from_slice(&self.saved[2]);
+        self.dzu.copy_from_slice(&self.saved[3]);
+    }
+
+    fn line_search(&mut self) -> Result<Search, Status> {
+        let theta0 = self.theta(&self.c);
+        let phi0 = self.barrier(&self.w, self.f, self.mu);
+        // bg holds the barrier gradient of the last step computation.
+        self.barrier_gradient(self.mu, true);
+        let dphi: f64 = self.bg.iter().zip(&self.dw).map(|(g, d)| g * d).sum();
+        let reference = (theta0, phi0, dphi);
+        let alpha_max = self.max_primal_step(self.tau);
+        let alpha_min = if dphi < 0.0 {
+            let mut a = GAMMA_THETA.min(GAMMA_PHI * theta0 / -dphi);
+            if theta0 <= self.theta_min {
+                a = a.min(DELTA_SWITCH * theta0.powf(S_THETA) / (-dphi).powf(S_PHI));
+            }
+            ALPHA_MIN_FRAC * a
+        } else {
+            ALPHA_MIN_FRAC * GAMMA_THETA
+        };
+        // A tiny step: take it (Ipopt's tiny-step rule).
+        let tiny = (0..self.n + self.m)
+            .all(|i| self.dw[i].abs() <= 10.0 * f64::EPSILON * (1.0 + self.w[i].abs()));
+        let mut alpha = alpha_max;
+        let mut first = true;
+        loop {
+            if !tiny && (alpha < alpha_min || alpha < 1e-16) {
+                return self.line_search_failed(theta0);
+            }
+            self.set_trial(alpha);
+            if !self.evaluate_trial() {
+                if self.nlp.fatal.is_some() {
+                    return Err(Status::Panicked);
+                }
+                alpha *= 0.5;
+                first = false;
+                continue;
+            }
+            let theta_t = self.theta(&self.ct);
+            let phi_t = self.barrier(&self.wt, self.ft, self.mu);
+            let verdict = if tiny {
+                Some(true)
+            } else {
+                self.acceptable(theta_t, phi_t, reference, alpha)
+            };
+            if let Some(f_type) = verdict {
+                let alpha_z = self.max_dual_step(self.tau);
+                return self.accept(alpha, alpha_z, f_type, reference).map(|_| Search::Accepted);
+            }
+            if first && theta_t >= theta0 && self.m > 0 {
+                if let Some(accepted) = self.second_order_correction(alpha, reference)? {
+                    return Ok(accepted);
+                }
+            }
+            first = false;
+            alpha *= 0.5;
+        }
+    }
+
+    fn line_search_failed(&mut self, theta0: f64) -> Result<Search, Status> {
+        if self.set.print_level >= 2 {
+            println!("    line search failed (theta = {theta0:.2e})");
+        }
+        let active_rows = self.row.iter().any(|&r| r != Row::Free);
+        if !active_rows || theta0 <= 1e-3 * self.set.tol {
+            // Nothing to restore: the step cannot make progress.
+            let e0 = self.optimality_error(0.0);
+            return Err(if e0 <= self.set.acceptable_tol {
+                Status::Acceptable
+            } else {
+                Status::StepTooSmall
+            });
+        }
+        Ok(Search::Restoration)
+    }
+
+    /// Ipopt's second-order correction; `Some` when a corrected step is
+    /// accepted. `ct` holds the constraints at the first trial point.
+    fn second_order_correction(
+        &mut self,
+        alpha0: f64,
+        reference: (f64, f64, f64),
+    ) -> Result<Option<Search>, Status> {
+        self.save_step();
+        let mut theta_old = self.theta(&self.ct);
+        // c_soc = alpha c + c(trial), kept in `ct` for the solve.
+        let mut csoc: Vec<f64> = (0..self.m).map(|k| alpha0 * self.c[k] + self.ct[k]).collect();
+        let mut result = None;
+        for _ in 0..MAX_SOC {
+            self.ct.copy_from_slice(&csoc);
+            if !self.solve_step(self.mu, true, false) {
+                break;
+            }
+            let alpha_soc = self.max_primal_step(self.tau);
+            self.set_trial(alpha_soc);
+            if !self.evaluate_trial() {
+                if self.nlp.fatal.is_some() {
+                    return Err(Status::Panicked);
+                }
+                break;
+            }
+            let theta_t = self.theta(&self.ct);
+            let phi_t = self.barrier(&self.wt, self.ft, self.mu);
+            if let Some(f_type) = self.acceptable(theta_t, phi_t, reference, alpha0) {
+                let alpha_z = self.max_dual_step(self.tau);
+                self.accept(alpha_soc, alpha_z, f_type, reference)?;
+                result = Some(Search::Accepted);
+                break;
+            }
+            if theta_t > KAPPA_SOC * theta_old {
+                break;
+            }
+            theta_old = theta_t;
+            for k in 0..self.m {
+                csoc[k] = alpha_soc * csoc[k] + self.ct[k];
+            }
+        }
+        if result.is_none() {
+            self.restore_step();
+        }
+        Ok(result)
+    }
+
+    /// Moves to the trial point `wt` (f, g, c already evaluated there).
+    fn accept(
+        &mut self,
+        alpha: f64,
+        alpha_z: f64,
+        f_type: bool,
+        (theta0, phi0, _): (f64, f64, f64),
+    ) -> Result<(), Status> {
+        if !f_type {
+            let entry = ((1.0 - GAMMA_THETA) * theta0, phi0 - GAMMA_PHI * theta0);
+            self.filter.retain(|&(t, p)| !(t >= entry.0 && p >= entry.1));
+            self.filter.push(entry);
+        }
+        self.w.copy_from_slice(&self.wt);
+        self.g.copy_from_slice(&self.gt);
+        self.update_c();
+        self.f = self.ft;
+        for k in 0..self.m {
+            self.y[k] += alpha * self.dy[k];
+        }
+        for i in 0..self.n + self.m {
+            self.zl[i] += alpha_z * self.dzl[i];
+            self.zu[i] += alpha_z * self.dzu[i];
+        }
+        self.safeguard_z(false);
+        self.last_alpha = alpha;
+        let x = &self.w[..self.n];
+        if !self.nlp.grad(x, &mut self.grad) || !self.nlp.jac(x, &mut self.jac) {
+            return Err(self.stop_for_failure());
+        }
+        Ok(())
+    }
+
+    /// Keeps every `z_i` within a factor `kappa_sigma` of `mu / s_i`.
+    fn safeguard_z(&mut self, resto: bool) {
+        let mu = if resto { self.mu_resto } else { self.mu };
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                let s = self.sl(&self.w, i);
+                let z = if resto { &mut self.zlr[i] } else { &mut self.zl[i] };
+                *z = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+            }
+            if self.hu[i] {
+                let s = self.su(&self.w, i);
+                let z = if resto { &mut self.zur[i] } else { &mut self.zu[i] };
+                *z = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+            }
+        }
+    }
+
+    // ----- feasibility restoration ---------------------------------------
+
+    /// Minimizes `1/2 |c(w)|^2` within the bounds (a barrier method with a
+    /// Levenberg-Marquardt proximal term centred at the current iterate)
+    /// until the constraint violation is reduced enough for the point to
+    /// be acceptable to the filter. A stationary point of the violation
+    /// that is not feasible is reported as infeasible.
+    fn restoration(&mut self) -> Result<(), Status> {
+        let n = self.n;
+        let nw = n + self.m;
+        let theta_start = self.theta(&self.c);
+        let phi_start = self.barrier(&self.w, self.f, self.mu);
+        self.filter.push((
+            (1.0 - GAMMA_THETA) * theta_start,
+            phi_start - GAMMA_PHI * theta_start,
+        ));
+        self.mu_resto = self.mu.max(max_abs(&self.c)).min(1e2);
+        for i in 0..nw {
+            self.dr[i] = (1.0 / self.w[i].abs().max(1e-300)).min(1.0);
+            self.zlr[i] = if self.hl[i] {
+                self.mu_resto / self.sl(&self.w, i)
+            } else {
+                0.0
+            };
+            self.zur[i] = if self.hu[i] {
+                self.mu_resto / self.su(&self.w, i)
+            } else {
+                0.0
+            };
+        }
+        let tol_r = self.set.tol.max(1e-10);
+        loop {
+            if self.iter >= self.set.max_iter {
+                return Err(Status::IterationLimit);
+            }
+            if self.out_of_time() {
+                return Err(Status::TimeLimit);
+            }
+            // Stationarity of 1/2 |c|^2 (bg = its gradient).
+            self.compute_jty(true);
+            let mut du: f64 = 0.0;
+            let mut co: f64 = 0.0;
+            for i in 0..nw {
+                if self.fixed[i] {
+                    continue;
+                }
+                let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
+                du = du.max((gi - self.zlr[i] + self.zur[i]).abs());
+                if self.hl[i] {
+                    co = co.max(self.sl(&self.w, i) * self.zlr[i]);
+                }
+                if self.hu[i] {
+                    co = co.max(self.su(&self.w, i) * self.zur[i]);
+                }
+            }
+            let cmax = max_abs(&self.c);
+            if du <= tol_r * cmax.max(1.0) && co <= tol_r {
+                if self.unscaled_violation(&self.c) > self.set.constr_viol_tol {
+                    return Err(Status::Infeasible);
+                }
+                // Feasible, but not acceptable to the filter: start over.
+                self.filter.clear();
+                break;
+            }
+            // Barrier update of the restoration problem.
+            loop {
+                let mut e: f64 = du;
+                for i in 0..nw {
+                    if self.hl[i] {
+                        e = e.max((self.sl(&self.w, i) * self.zlr[i] - self.mu_resto).abs());
+                    }
+                    if self.hu[i] {
+                        e = e.max((self.su(&self.w, i) * self.zur[i] - self.mu_resto).abs());
+                    }
+                }
+                if e > KAPPA_EPS * self.mu_resto || self.mu_resto <= MU_MIN {
+                    break;
+                }
+                self.mu_resto = MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
+            }
+            self.mu_resto_sqrt = self.mu_resto.sqrt();
+            let tau_r = TAU_MIN.max(1.0 - self.mu_resto);
+            // Hessian of sum_k c_k^2 / 2 without J^T J: sum c_k H_k.
+            let c_copy = std::mem::take(&mut self.c);
+            let ok = self.nlp.hess(&self.w[..n], 0.0, &c_copy, &mut self.hess);
+            self.c = c_copy;
+            if !ok {
+                return Err(self.stop_for_failure());
+            }
+            self.compute_sigma(Some(()));
+            if self.factorize_with_correction(true).is_err() {
+                return Err(Status::RestorationFailed);
+            }
+            let mut solved = false;
+            for _ in 0..8 {
+                if self.solve_step(self.mu_resto, false, true) {
+                    solved = true;
+                    break;
+                }
+                if self.delta_c == 0.0 {
+                    self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
+                } else if self.increase_delta_w().is_err() {
+                    break;
+                }
+                self.assemble(true);
+                self.kkt.factorize();
+            }
+            if !solved {
+                return Err(Status::RestorationFailed);
+            }
+            // Merit: 1/2 |c|^2 + barrier; its slope along the step.
+            self.barrier_gradient(self.mu_resto, false);
+            self.compute_jty(true);
+            let mut dpsi = 0.0;
+            for i in 0..nw {
+                if self.fixed[i] {
+                    continue;
+                }
+                let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
+                dpsi += (gi + self.bg[i]) * self.dw[i];
+            }
+            let psi0 = self.resto_merit(&self.c, &self.w);
+            let alpha_d = self.max_dual_step_of(tau_r, &self.zlr, &self.zur);
+            let mut alpha = self.max_primal_step(tau_r);
+            let prox: f64 = (0..nw)
+                .map(|i| (self.dr[i] * self.dw[i]).powi(2))
+                .sum::<f64>()
+                * 0.5
+                * self.mu_resto_sqrt;
+            loop {
+                if alpha < 1e-14 {
+                    return Err(Status::RestorationFailed);
+                }
+                self.set_trial(alpha);
+                if self.evaluate_trial() {
+                    let psi = self.resto_merit(&self.ct, &self.wt)
+                        + alpha * alpha * prox;
+                    if psi - psi0 <= 1e-4 * alpha * dpsi + 10.0 * f64::EPSILON * psi0.abs() {
+                        break;
+                    }
+                } else if self.nlp.fatal.is_some() {
+                    return Err(Status::Panicked);
+                }
+                alpha *= 0.5;
+            }
+            self.w.copy_from_slice(&self.wt);
+            self.g.copy_from_slice(&self.gt);
+            self.update_c();
+            self.f = self.ft;
+            for i in 0..nw {
+                self.zlr[i] += alpha_d * self.dzl[i];
+                self.zur[i] += alpha_d * self.dzu[i];
+            }
+            self.safeguard_z(true);
+            self.last_alpha = alpha;
+            if !self.nlp.jac(&self.w[..n], &mut self.jac) {
+                return Err(self.stop_for_failure());
+            }
+            self.iter += 1;
+            self.last_dual_inf = f64::NAN;
+            if !self.report(true) {
+                return Err(if self.nlp.fatal.is_some() {
+                    Status::Panicked
+                } else {
+                    Status::UserStop
+                });
+            }
+            let theta = self.theta(&self.c);
+            let phi = self.barrier(&self.w, self.f, self.mu);
+            if theta <= KAPPA_RESTO * theta_start && !self.in_filter(theta, phi) && theta <= self.theta_max
+            {
+                break;
+            }
+        }
+        // Back to the main problem: multipliers for the new point.
+        for i in 0..nw {
+            self.zl[i] = self.zlr[i];
+            self.zu[i] = self.zur[i];
+        }
+        if max_abs(&self.zl).max(max_abs(&self.zu)) > BOUND_MULT_RESET {
+            for i in 0..nw {
+                self.zl[i] = if self.hl[i] { 1.0 } else { 0.0 };
+                self.zu[i] = if self.hu[i] { 1.0 } else { 0.0 };
+            }
+        }
+        if !self.nlp.grad(&self.w[..n], &mut self.grad) {
+            return Err(self.stop_for_failure());
+        }
+        self.least_squares_multipliers();
+        self.iter_after_restoration();
+        Ok(())
+    }
+
+    fn iter_after_restoration(&mut self) {
+        self.acceptable_count = 0;
+        self.kkt_refs.clear();
+    }
+
+    /// `1/2 |c|^2` plus the restoration barrier at `w`.
+    fn resto_merit(&self, c: &[f64], w: &[f64]) -> f64 {
+        let half: f64 = 0.5 * c.iter().map(|v| v * v).sum::<f64>();
+        let mut phi = half;
+        for i in 0..self.n + self.m {
+            if self.hl[i] {
+                phi -= self.mu_resto * self.sl(w, i).ln();
+            }
+            if self.hu[i] {
+                phi -= self.mu_resto * self.su(w, i).ln();
+            }
+        }
+        if phi.is_nan() { f64::INFINITY } else { phi }
+    }
+
+    // ----- reporting ------------------------------------------------------
+
+    /// Logs the iteration and calls the user's callback; false to stop.
+    fn report(&mut self, restoration: bool) -> bool {
+        let info = IterationInfo {
+            iteration: self.iter,
+            objective: self.f / self.nlp.obj_scale,
+            primal_infeasibility: self.unscaled_violation(&self.c),
+            dual_infeasibility: self.last_dual_inf,
+            mu: if restoration { self.mu_resto } else { self.mu },
+            alpha_primal: self.last_alpha,
+            restoration,
+            elapsed: self.started.elapsed(),
+        };
+        self.log.push(info);
+        if self.set.print_level >= 1 {
+            if self.iter == 0 {
+                println!(
+                    "iter    objective      inf_pr    inf_du  lg(mu)  lg(rg)  alpha_pr"
+                );
+            }
+            println!(
+                "{:4}{} {:14.7e} {:9.2e} {:9.2e} {:7.2} {:>7} {:9.2e}",
+                info.iteration,
+                if restoration { 'r' } else { ' ' },
+                info.objective,
+                info.primal_infeasibility,
+                info.dual_infeasibility,
+                info.mu.log10(),
+                if self.delta_w > 0.0 {
+                    format!("{:.1}", self.delta_w.log10())
+                } else {
+                    "-".to_owned()
+                },
+                info.alpha_primal
+            );
+        }
+        let cb = &mut *self.callback;
+        match catch_unwind(AssertUnwindSafe(|| cb(&info))) {
+            Ok(go) => go,
+            Err(payload) => {
+                self.nlp.record(EvalFailure {
+                    binding: "<intermediate callback>".into(),
+                    stage: EvalStage::CostValue,
+                    kind: EvalFailureKind::Panic(crate::assembly::panic_message(payload.as_ref())),
+                });
+                false
+            }
+        }
+    }
+
+    fn output(mut self, status: Status) -> Output {
+        let n = self.n;
+        let so = self.nlp.obj_scale;
+        let mut x = self.w[..n].to_vec();
+        for i in 0..n {
+            x[i] = x[i].max(self.x_lower[i]).min(self.x_upper[i]);
+        }
+        let mut y = vec![0.0; self.m];
+        for k in 0..self.m {
+            y[k] = self.y[k] * self.nlp.row_scale[k] / so;
+        }
+        self.compute_jty(false);
+        let mut zl = vec![0.0; n];
+        let mut zu = vec![0.0; n];
+        for i in 0..n {
+            if self.fixed[i] {
+                let r = (self.grad[i] + self.jty[i]) / so;
+                if r.is_finite() {
+                    zl[i] = r.max(0.0);
+                    zu[i] = (-r).max(0.0);
+                }
+            } else {
+                zl[i] = self.zl[i] / so;
+                zu[i] = self.zu[i] / so;
+            }
+        }
+        Output {
+            status,
+            x,
+            y,
+            zl,
+            zu,
+            log: self.log,
+            dual_inf: self.last_dual_inf,
+            failures: self.nlp.failures,
+            fatal: self.nlp.fatal,
+            factorizations: self.kkt.factorizations,
+            factor_nnz: self.kkt.factor_nnz(),
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! The reduced KKT matrix of the interior-point method,
+//!
+//! ```text
+//!   [ W + D_x    J^T  ]
+//!   [ J         -D_y  ]
+//! ```
+//!
+//! of order `n + m`: `W` the lower triangle of the Hessian of the
+//! Lagrangian (global pattern of the assembly), `J` the constraint
+//! Jacobian, `D_x` the primal diagonal (barrier `Sigma` plus
+//! regularization), `D_y` the dual diagonal (regularization, plus the
+//! eliminated slacks of the inequality rows). Fixed variables and free rows
+//! are decoupled (their rows become `+1` and `-1` on the diagonal). The
+//! pattern, hence the symbolic factorization, is fixed for the whole solve.
+
+use super::ldl::{Inertia, Ldl};
+
+/// Slot value of a structural entry that is not stored (it touches a fixed
+/// variable or a free row).
+const DROPPED: usize = usize::MAX;
+
+/// Static regularization of every pivot (removed again by refinement).
+const STATIC_REG: f64 = 1e-10;
+/// Pivots smaller than this are replaced.
+const TINY_PIVOT: f64 = 1e-13;
+/// What a tiny pivot is replaced by (with its expected sign).
+const PIVOT_REPLACEMENT: f64 = 1e-8;
+/// Target residual ratio of iterative refinement.
+const REFINE_TARGET: f64 = 1e-12;
+/// Most refinement steps per solve.
+const MAX_REFINE: usize = 8;
+
+/// The KKT matrix, its factorization and the scratch of its solves.
+pub(crate) struct Kkt {
+    n: usize,
+    m: usize,
+    ldl: Ldl,
+    hess_slot: Vec<usize>,
+    jac_slot: Vec<usize>,
+    diag_slot: Vec<usize>,
+    fixed: Vec<bool>,
+    free_row: Vec<bool>,
+    norm: f64,
+    scratch: Vec<f64>,
+    resid: Vec<f64>,
+    corr: Vec<f64>,
+    /// Numeric factorizations done.
+    pub factorizations: usize,
+    /// Solves done (refinement steps included).
+    pub solves: usize,
+}
+
+impl Kkt {
+    /// The symbolic analysis: the KKT pattern from the Hessian pattern
+    /// `(hess_rows, hess_cols)` (lower triangle) and the Jacobian pattern.
+    pub(crate) fn new(
+        n: usize,
+        m: usize,
+        hess: (&[usize], &[usize]),
+        jac: (&[usize], &[usize]),
+        fixed: &[bool],
+        free_row: &[bool],
+    ) -> Self {
+        let mut entries = Vec::with_capacity(hess.0.len() + jac.0.len());
+        let mut kept_h = Vec::with_capacity(hess.0.len());
+        for (&r, &c) in hess.0.iter().zip(hess.1) {
+            let keep = !fixed[r] && !fixed[c];
+            kept_h.push(keep);
+            if keep {
+                entries.push((r, c));
+            }
+        }
+        let mut kept_j = Vec::with_capacity(jac.0.len());
+        for (&r, &c) in jac.0.iter().zip(jac.1) {
+            let keep = !fixed[c] && !free_row[r];
+            kept_j.push(keep);
+            if keep {
+                entries.push((n + r, c));
+            }
+        }
+        let primal: Vec<bool> = (0..n + m).map(|i| i < n).collect();
+        let (ldl, slots, diag_slot) = Ldl::new(n + m, &entries, &primal);
+        let mut it = slots.into_iter();
+        let hess_slot = kept_h
+            .iter()
+            .map(|&k| if k { it.next().unwrap_or(DROPPED) } else { DROPPED })
+            .collect();
+        let jac_slot = kept_j
+            .iter()
+            .map(|&k| if k { it.next().unwrap_or(DROPPED) } else { DROPPED })
+            .collect();
+        Self {
+            n,
+            m,
+            ldl,
+            hess_slot,
+            jac_slot,
+            diag_slot,
+            fixed: fixed.to_vec(),
+            free_row: free_row.to_vec(),
+            norm: 1.0,
+            scratch: vec![0.0; 2 * (n + m)],
+            resid: vec![0.0; n + m],
+            corr: vec![0.0; n + m],
+            factorizations: 0,
+            solves: 0,
+        }
+    }
+
+    /// Nonzeros of the factor `L`.
+    pub(crate) fn factor_nnz(&self) -> usize {
+        self.ldl.factor_nnz()
+    }
+
+    /// Writes the matrix: `hess` the Hessian values (`None`: zero), `jac`
+    /// the Jacobian values, `diag_x` (length `n`) and `diag_y` (length `m`,
+    /// the dual block is `-diag_y`).
+    pub(crate) fn assemble(
+        &mut self,
+        hess: Option<&[f64]>,
+        jac: &[f64],
+        diag_x: &[f64],
+        diag_y: &[f64],
+    ) {
+        let v = &mut self.ldl.values;
+        v.iter_mut().for_each(|x| *x = 0.0);
+        if let Some(h) = hess {
+            for (&s, &h) in self.hess_slot.iter().zip(h) {
+                if s != DROPPED {
+                    v[s] += h;
+                }
+            }
+        }
+        for (&s, &j) in self.jac_slot.iter().zip(jac) {
+            if s != DROPPED {
+                v[s] += j;
+            }
+        }
+        for i in 0..self.n {
+            v[self.diag_slot[i]] += if self.fixed[i] { 1.0 } else { diag_x[i] };
+        }
+        for k in 0..self.m {
+            v[self.diag_slot[self.n + k]] -= if self.free_row[k] { 1.0 } else { diag_y[k] };
+        }
+        self.norm = v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300);
+    }
+
+    /// Factorizes the assembled matrix; the inertia is `(n, m)` when right.
+    pub(crate) fn factorize(&mut self) -> Inertia {
+        self.factorizations += 1;
+        self.ldl
+            .factorize(STATIC_REG, TINY_PIVOT, PIVOT_REPLACEMENT)
+    }
+
+    /// True when `inertia` is that of a KKT matrix whose primal block is
+    /// positive definite on the null space of `J`.
+    pub(crate) fn inertia_is_right(&self, inertia: Inertia) -> bool {
+        inertia.positive == self.n && inertia.negative == self.m
+    }
+
+    /// Solves `K sol = rhs` with iterative refinement against the assembled
+    /// (unregularized) matrix. Returns the final residual ratio
+    /// `|r| / (|rhs| + |K| |sol|)` (max norms).
+    pub(crate) fn solve(&mut self, rhs: &[f64], sol: &mut [f64]) -> f64 {
+        sol.copy_from_slice(rhs);
+        self.ldl.solve(sol);
+        self.solves += 1;
+        let rhs_norm = max_abs(rhs);
+        let mut ratio = self.residual(rhs, sol, rhs_norm);
+        for _ in 0..MAX_REFINE {
+            if ratio <= REFINE_TARGET || !ratio.is_finite() {
+                break;
+            }
+            self.corr.copy_from_slice(&self.resid);
+            self.ldl.solve(&mut self.corr);
+            self.solves += 1;
+            for (s, &c) in sol.iter_mut().zip(&self.corr) {
+                *s += c;
+            }
+            let new_ratio = self.residual(rhs, sol, rhs_norm);
+            if !(new_ratio < ratio) {
+                // Refinement made it worse: keep the previous solution.
+                for (s, &c) in sol.iter_mut().zip(&self.corr) {
+                    *s -= c;
+                }
+                break;
+            }
+            let stagnates = new_ratio > 0.5 * ratio;
+            ratio = new_ratio;
+            if stagnates {
+                break;
+            }
+        }
+        ratio
+    }
+
+    /// Writes `rhs - K sol` into `resid` and returns the residual ratio.
+    fn residual(&mut self, rhs: &[f64], sol: &[f64], rhs_norm: f64) -> f64 {
+        self.ldl.multiply(sol, &mut self.resid, &mut self.scratch);
+        for (r, &b) in self.resid.iter_mut().zip(rhs) {
+            *r = b - *r;
+        }
+        let ratio = max_abs(&self.resid) / (rhs_norm + self.norm * max_abs(sol) + 1e-300);
+        if ratio.is_nan() { f64::INFINITY } else { ratio }
+    }
+}
+
+/// Largest magnitude of a vector (0 for an empty one).
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+}
