@@ -12,7 +12,7 @@ use crate::error::{Result, VizError};
 use crate::{RenderOptions, encode_png};
 use mott_trajopt::SolveReport;
 use mott_trajopt::report::IterationJson;
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
@@ -193,20 +193,7 @@ fn plot<DB: DrawingBackend>(
             .x_label_formatter(&|v| format!("{v:.0}"))
             .draw()
             .map_err(|e| e.to_string())?;
-        for (round, s) in data {
-            let c = round_color(*round);
-            let pts: Vec<(f64, f64)> = s.iter().map(|&(x, y)| (x, y.max(lo))).collect();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(format!("round {round}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-            chart
-                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled())))
-                .map_err(|e| e.to_string())?;
-        }
+        draw_rounds(&mut chart, data, |y| y.max(lo))?;
         chart
             .configure_series_labels()
             .label_font(font.clone())
@@ -231,16 +218,7 @@ fn plot<DB: DrawingBackend>(
             .x_label_formatter(&|v| format!("{v:.0}"))
             .draw()
             .map_err(|e| e.to_string())?;
-        for (round, s) in data {
-            let c = round_color(*round);
-            chart
-                .draw_series(LineSeries::new(s.clone(), c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(format!("round {round}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-        }
+        draw_rounds(&mut chart, data, |y| y)?;
         chart
             .configure_series_labels()
             .label_font(font)
@@ -249,6 +227,45 @@ fn plot<DB: DrawingBackend>(
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Draw each round's series: segment by segment (plotters' wide
+/// polylines put miter spikes at sharp turns and divide by zero on
+/// segments shorter than a pixel), dots at the iterations when there are
+/// few, and a legend entry.
+fn draw_rounds<DB, CT>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    data: &Series,
+    map_y: impl Fn(f64) -> f64,
+) -> Result<(), String>
+where
+    DB: DrawingBackend,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    let total: usize = data.iter().map(|s| s.1.len()).sum();
+    for (round, s) in data {
+        let c = round_color(*round);
+        let pts: Vec<(f64, f64)> = s.iter().map(|&(x, y)| (x, map_y(y))).collect();
+        let mut segments = Vec::new();
+        for w in pts.windows(2) {
+            let spec = chart.as_coord_spec();
+            if spec.translate(&w[0]) != spec.translate(&w[1]) {
+                segments.push(PathElement::new(vec![w[0], w[1]], c.stroke_width(2)));
+            }
+        }
+        chart.draw_series(segments).map_err(|e| e.to_string())?;
+        let dots: Vec<Circle<(f64, f64), i32>> = if total <= 150 {
+            pts.iter().map(|p| Circle::new(*p, 2, c.filled())).collect()
+        } else {
+            Vec::new()
+        };
+        chart
+            .draw_series(dots)
+            .map_err(|e| e.to_string())?
+            .label(format!("round {round}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
     Ok(())
 }

@@ -41,6 +41,60 @@ pub const MOVING_COLOR: RGBColor = RGBColor(0xd6, 0x3a, 0x2f);
 /// The colour of moving bodies at the first snapshot of an overlay (the
 /// last one is [`MOVING_COLOR`]).
 pub const MOVING_START: RGBColor = RGBColor(0xf5, 0xb0, 0x4a);
+/// Start and goal colours of the moving free bodies of an overlay, one
+/// ramp per body (the first is amber to red; then blues, purples, browns),
+/// so that bodies that cross each other stay apart. Robot links all use
+/// the first.
+pub const MOVING_RAMPS: [(RGBColor, RGBColor); 4] = [
+    (MOVING_START, MOVING_COLOR),
+    (RGBColor(0x9e, 0xc9, 0xf0), RGBColor(0x1f, 0x5f, 0xb4)),
+    (RGBColor(0xd9, 0xb8, 0xf0), RGBColor(0x7b, 0x3f, 0xb0)),
+    (RGBColor(0xe8, 0xcf, 0xa8), RGBColor(0x8c, 0x56, 0x2b)),
+];
+
+/// A body's colours at the start and at the goal of an overlay.
+pub type Ramp = (RGBColor, RGBColor);
+
+/// The colour ramp (start, goal) of every body of a scene, and the legend
+/// entries `(label, body index of the group's first body)`: static bodies
+/// green; free bodies one ramp each; robot links one ramp per robot, a
+/// robot being the links whose names share the part before the first `_`
+/// (`left_hand`, `left_link7`: `left`).
+pub fn body_ramps(scene: &crate::scene::Scene) -> (Vec<Ramp>, Vec<(String, usize)>) {
+    use mott_trajopt::report::BodyKindJson;
+    let mut groups: Vec<String> = Vec::new();
+    let mut legend = Vec::new();
+    let ramps = scene
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let key = match b.kind {
+                BodyKindJson::Static => return (STATIC_COLOR, STATIC_COLOR),
+                BodyKindJson::Free => format!("free:{}", b.name),
+                BodyKindJson::RobotLink => {
+                    format!("robot:{}", b.name.split('_').next().unwrap_or(&b.name))
+                }
+            };
+            let g = match groups.iter().position(|k| *k == key) {
+                Some(g) => g,
+                None => {
+                    groups.push(key.clone());
+                    let label = match key.split_once(':') {
+                        Some(("robot", name)) => format!("{name} (robot)"),
+                        Some((_, name)) => name.to_string(),
+                        None => key.clone(),
+                    };
+                    legend.push((label, i));
+                    groups.len() - 1
+                }
+            };
+            MOVING_RAMPS[g % MOVING_RAMPS.len()]
+        })
+        .collect();
+    (ramps, legend)
+}
+
 /// The picture background.
 pub const BACKGROUND: RGBColor = RGBColor(0xff, 0xff, 0xff);
 

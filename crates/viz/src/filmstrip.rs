@@ -10,10 +10,7 @@
 //! light and the painter's algorithm; the floor grid is labelled in metres.
 
 use crate::camera::Camera;
-use crate::draw::{
-    self, Axes, BLACK_RGB, Look, MOVING_COLOR, MOVING_START, Projector, STATIC_COLOR, instance,
-    mix, text,
-};
+use crate::draw::{self, Axes, BLACK_RGB, Look, Projector, STATIC_COLOR, instance, mix, text};
 use crate::error::{Result, VizError};
 use crate::mesh::{Mesh, parse_smoothing, smoothed_mesh};
 use crate::scene::Scene;
@@ -260,24 +257,34 @@ fn draw_header<DB: DrawingBackend>(
         VPos::Center,
         BLACK_RGB,
     )?;
-    if layout == Layout::Overlay {
-        swatch(x + 90, MOVING_START)?;
-        swatch(x + 110, MOVING_COLOR)?;
+    // one entry per moving body or robot (at most 4), with its colours
+    let (ramps, groups) = draw::body_ramps(scene);
+    let named = groups.len() > 1 && groups.len() <= 4;
+    for (row, (label, i)) in groups.iter().take(if named { 4 } else { 1 }).enumerate() {
+        let y = row as i32 * 20;
+        let (a, b) = ramps[*i];
+        if layout == Layout::Overlay {
+            root.draw(&Rectangle::new(
+                [(x + 90, 16 + y), (x + 108, 30 + y)],
+                a.filled(),
+            ))
+            .map_err(|e| e.to_string())?;
+        }
+        root.draw(&Rectangle::new(
+            [(x + 110, 16 + y), (x + 128, 30 + y)],
+            b.filled(),
+        ))
+        .map_err(|e| e.to_string())?;
+        let what = if named { label.as_str() } else { "moving" };
+        let label = if layout == Layout::Overlay {
+            format!("{what}: start → goal")
+        } else {
+            what.to_string()
+        };
         text(
             root,
-            "moving: start → goal",
-            (x + 134, 23),
-            15.0,
-            HPos::Left,
-            VPos::Center,
-            BLACK_RGB,
-        )?;
-    } else {
-        swatch(x + 90, MOVING_COLOR)?;
-        text(
-            root,
-            "moving",
-            (x + 114, 23),
+            &label,
+            (x + 134, 23 + y),
             15.0,
             HPos::Left,
             VPos::Center,
@@ -304,8 +311,10 @@ fn draw_knots<DB: DrawingBackend>(
     } else {
         Look::Exact
     };
+    let (ramps, _) = draw::body_ramps(scene);
     for (bi, body) in scene.bodies.iter().enumerate() {
         let mesh = smoothed.and_then(|m| m.get(bi));
+        let (start, goal) = ramps[bi];
         if body.is_moving() {
             for (i, &k) in knots.iter().enumerate() {
                 let t = if ramp && knots.len() > 1 {
@@ -313,7 +322,7 @@ fn draw_knots<DB: DrawingBackend>(
                 } else {
                     1.0
                 };
-                let colour = mix(MOVING_START, MOVING_COLOR, t);
+                let colour = mix(start, goal, t);
                 items.push(instance(proj, body, k, colour, look, mesh));
             }
         } else {
@@ -321,7 +330,7 @@ fn draw_knots<DB: DrawingBackend>(
                 proj,
                 body,
                 knots.first().copied().unwrap_or(0),
-                STATIC_COLOR,
+                goal,
                 look,
                 mesh,
             ));

@@ -125,9 +125,101 @@ pub fn write_all(report: &SolveReport, out_dir: &Path, options: &RenderOptions) 
 
 /// Parse a report from JSON text; `source_name` names it in errors.
 ///
+/// JSON has no NaN: serde_json writes a non-finite number as `null` (a
+/// report has them, e.g. `phi` at a fixed knot), and a plain
+/// deserialization then refuses the file. So a `null` where the schema has
+/// a number is read back as NaN (see [`lenient`]).
+///
 /// Errors: [`VizError::Json`] with the line and column.
 pub fn parse_report(text: &str, source_name: &str) -> Result<SolveReport> {
-    serde_json::from_str(text).map_err(|e| VizError::json(source_name, &e))
+    match serde_json::from_str(text) {
+        Ok(r) => Ok(r),
+        Err(strict) => {
+            let value: serde_json::Value =
+                serde_json::from_str(text).map_err(|e| VizError::json(source_name, &e))?;
+            lenient::from_value(value).map_err(|_| VizError::json(source_name, &strict))
+        }
+    }
+}
+
+pub mod lenient {
+    //! Reading reports whose non-finite numbers were written as `null`.
+    //!
+    //! Every `null` that stands for a number (an element of an array, or
+    //! the value of a numeric field of the schema) is replaced by a
+    //! sentinel before deserialization and turned into NaN after it; other
+    //! `null`s (`failure`, and fields added later) stay as they are.
+
+    use mott_trajopt::SolveReport;
+    use serde_json::Value;
+
+    /// Stands for NaN during deserialization.
+    const SENTINEL: f64 = f64::MAX;
+
+    /// Object fields of the schema that hold a number.
+    const NUMERIC_FIELDS: &[&str] = &[
+        "solve_ms",
+        "cost",
+        "min_exact_clearance",
+        "min_knot_clearance",
+        "inset",
+        "objective",
+        "primal_infeasibility",
+        "dual_infeasibility",
+    ];
+
+    fn mark(v: &mut Value, in_array: bool, key: Option<&str>) {
+        match v {
+            Value::Null if in_array || key.is_some_and(|k| NUMERIC_FIELDS.contains(&k)) => {
+                *v = Value::from(SENTINEL);
+            }
+            Value::Array(items) => items.iter_mut().for_each(|x| mark(x, true, None)),
+            Value::Object(map) => map.iter_mut().for_each(|(k, x)| mark(x, false, Some(k))),
+            _ => {}
+        }
+    }
+
+    fn unmark(x: &mut f64) {
+        if *x == SENTINEL {
+            *x = f64::NAN;
+        }
+    }
+
+    /// Deserialize a report, reading `null` numbers as NaN.
+    pub fn from_value(mut value: Value) -> Result<SolveReport, serde_json::Error> {
+        mark(&mut value, false, None);
+        let mut r: SolveReport = serde_json::from_value(value)?;
+        for x in [
+            &mut r.solve_ms,
+            &mut r.cost,
+            &mut r.min_exact_clearance,
+            &mut r.min_knot_clearance,
+        ] {
+            unmark(x);
+        }
+        r.trajectory.iter_mut().flatten().for_each(unmark);
+        for b in &mut r.bodies {
+            b.vertices.iter_mut().flatten().for_each(unmark);
+            unmark(&mut b.inset);
+            for p in &mut b.poses {
+                p.translation.iter_mut().for_each(unmark);
+                p.rotation.iter_mut().flatten().for_each(unmark);
+            }
+        }
+        for p in &mut r.pairs {
+            p.clearance
+                .iter_mut()
+                .chain(&mut p.phi)
+                .chain(&mut p.segment_min)
+                .for_each(unmark);
+        }
+        for it in &mut r.convergence {
+            unmark(&mut it.objective);
+            unmark(&mut it.primal_infeasibility);
+            unmark(&mut it.dual_infeasibility);
+        }
+        Ok(r)
+    }
 }
 
 /// Read a report (`result.json`) from a file.

@@ -35,6 +35,12 @@ struct BoundsJson {
     hi: [f64; 3],
 }
 
+#[derive(Serialize)]
+struct LegendJson {
+    label: String,
+    color: [u8; 3],
+}
+
 /// Everything the page reads.
 #[derive(Serialize)]
 struct ViewerData<'a> {
@@ -44,6 +50,8 @@ struct ViewerData<'a> {
     bounds: BoundsJson,
     camera: CameraJson,
     min_clearance: Vec<f64>,
+    colors: Vec<[u8; 3]>,
+    legend: Vec<LegendJson>,
     smoothed: Vec<Option<Mesh>>,
     smoothed_error: Option<String>,
     show_smoothed: bool,
@@ -96,6 +104,7 @@ pub fn viewer_html(report: &SolveReport, options: &RenderOptions) -> Result<Stri
             vec![None; scene.bodies.len()]
         }
     };
+    let (ramps, groups) = crate::draw::body_ramps(&scene);
     let data = ViewerData {
         generator: format!("mott-viz {}", env!("CARGO_PKG_VERSION")),
         report,
@@ -109,6 +118,17 @@ pub fn viewer_html(report: &SolveReport, options: &RenderOptions) -> Result<Stri
             elevation: camera.elevation,
         },
         min_clearance: scene.min_clearance_per_knot(),
+        colors: ramps.iter().map(|(_, c)| [c.0, c.1, c.2]).collect(),
+        legend: groups
+            .iter()
+            .map(|(label, i)| {
+                let c = ramps[*i].1;
+                LegendJson {
+                    label: label.clone(),
+                    color: [c.0, c.1, c.2],
+                }
+            })
+            .collect(),
         smoothed,
         smoothed_error: if errors.is_empty() {
             None

@@ -160,7 +160,7 @@ fn status(dom: &str) -> (String, String) {
 /// The 3D canvas is the left part of the page, under the header and above
 /// the controls: count there.
 fn canvas_counts(img: &Image) -> (usize, usize, usize) {
-    let (x1, y0, y1) = (WIDTH - 340, 70, HEIGHT - 170);
+    let (x1, y0, y1) = (WIDTH - 380, 80, HEIGHT - 170);
     let moving = img.count_in(0, y0, x1, y1, is_moving);
     let statics = img.count_in(0, y0, x1, y1, is_static);
     let mut colours = std::collections::HashSet::new();
@@ -237,7 +237,7 @@ fn viewer_shows_smoothed_sets_and_robot_links() {
         "only {drawn} polygons drawn with the smoothed sets on ({text})"
     );
     // the smoothed sets blend the body colour with blue
-    let blended = page.shot.count_in(0, 70, WIDTH - 340, HEIGHT - 170, |p| {
+    let blended = page.shot.count_in(0, 70, WIDTH - 380, HEIGHT - 170, |p| {
         let [r, g, b] = p.map(i32::from);
         b > 70 && r > 70 && g < r && (b - g) > 10
     });

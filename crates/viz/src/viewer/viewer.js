@@ -111,7 +111,8 @@
 
     var st = {
       knot: 0, az: data.camera.azimuth, el: data.camera.elevation, zoom: 1, pan: [0, 0],
-      exact: true, smooth: !!data.show_smoothed && hasSmooth, path: true, names: false,
+      exact: true, smooth: !!data.show_smoothed && hasSmooth,
+      path: !rep.bodies.some(function (b) { return b.kind === 'robot_link'; }), names: false,
       playing: false, timer: null, speed: 1, selected: -1
     };
 
@@ -123,11 +124,13 @@
     sub1.textContent = (rep.success ? 'success' : 'FAILED') + ' · ' + rep.status +
       ' · min exact clearance ' + fmtLen(rep.min_exact_clearance) + ' (at knots ' + fmtLen(rep.min_knot_clearance) +
       ') · ' + K + ' knots · ' + rep.iterations + ' iterations in ' + rep.rounds + ' round' + (rep.rounds === 1 ? '' : 's') +
-      (rep.failure ? ' · ' + rep.failure : '');
+      (rep.failure ? ' · ' + (rep.failure.length > 140 ? rep.failure.slice(0, 140) + '…' : rep.failure) : '');
+    sub1.title = rep.failure || '';
     sub1.style.color = CLASS_COLOR[clearClass(rep.min_exact_clearance)];
     var facts = [
       ['scene', rep.scene], ['method', rep.method], ['rho', rep.rho], ['smoothing', rep.smoothing],
       ['safe mode', rep.safe ? 'on' : 'off'], ['success', rep.success ? 'yes' : 'no'], ['status', rep.status],
+      ['failure', rep.failure || 'none'],
       ['solve time', num(rep.solve_ms) ? rep.solve_ms.toFixed(1) + ' ms' : 'n/a'],
       ['iterations', rep.iterations], ['rounds', rep.rounds],
       ['cost', num(rep.cost) ? rep.cost.toPrecision(6) : 'n/a'],
@@ -143,11 +146,20 @@
       var b = document.createElement('td'); b.textContent = String(f[1]);
       tr.appendChild(a); tr.appendChild(b); ftb.appendChild(tr);
     });
+    var legendMoving = (data.legend && data.legend.length ? data.legend : [{ label: 'moving', color: COLORS.moving }])
+      .map(function (e) {
+        var div = document.createElement('div');
+        var sw = document.createElement('span');
+        sw.className = 'sw'; sw.style.background = rgb(e.color, 1);
+        div.appendChild(sw); div.appendChild(document.createTextNode(e.label + (data.legend && data.legend.length > 1 ? '' : ' (moving)')));
+        return div;
+      });
     document.getElementById('legend').innerHTML =
       '<div><span class="sw" style="background:' + rgb(COLORS.statik, 1) + '"></span>static body</div>' +
-      '<div><span class="sw" style="background:' + rgb(COLORS.moving, 1) + '"></span>moving body</div>' +
       '<div><span class="sw" style="background:' + rgb(COLORS.smooth, 1) + '"></span>smoothed set (rho ' + rep.rho + ')</div>' +
       '<div><span class="sw" style="background:' + rgb(COLORS.highlight, 1) + '"></span>selected pair</div>';
+    var legendEl = document.getElementById('legend');
+    legendMoving.forEach(function (d, k) { legendEl.insertBefore(d, legendEl.children[1 + k]); });
 
     // ---------- pair table ----------
     var tbody = document.querySelector('#pairs tbody');
@@ -174,6 +186,7 @@
     var playBtn = document.getElementById('play');
     var smoothBox = document.getElementById('show-smooth');
     smoothBox.checked = st.smooth;
+    document.getElementById('show-path').checked = st.path;
     smoothBox.disabled = !hasSmooth;
     function setKnot(k) {
       st.knot = Math.max(0, Math.min(K - 1, k | 0));
@@ -448,7 +461,8 @@
       var items = [];
       bodies.forEach(function (b, i) {
         var picked = sel && (sel.body_a === i || sel.body_b === i);
-        var base = picked ? COLORS.highlight : b.moving ? COLORS.moving : COLORS.statik;
+        var own = data.colors && data.colors[i] ? data.colors[i] : b.moving ? COLORS.moving : COLORS.statik;
+        var base = picked ? COLORS.highlight : own;
         var wv = worldVerts(b, b.verts, st.knot);
         var center = centroid(wv);
         var item = { polys: [], planes: [], verts: wv, depth: P.p(center)[2], rect: [Infinity, Infinity, -Infinity, -Infinity] };
