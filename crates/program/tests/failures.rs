@@ -466,3 +466,282 @@ fn constraint_bounds_can_be_updated_between_solves() {
     let e = prog.update_constraint_bounds(&c, 3.0, 1.0).unwrap_err();
     assert!(matches!(e, ProgramError::InvertedBounds { .. }), "{e}");
 }
+
+// ----- the pure-Rust interior-point backend -------------------------------
+
+/// `Panicky` with a (zero) Hessian, which the interior-point backend needs.
+struct PanickyWithHessian;
+impl Evaluator for PanickyWithHessian {
+    fn num_inputs(&self) -> usize {
+        1
+    }
+    fn num_outputs(&self) -> usize {
+        1
+    }
+    fn hessian_sparsity(&self) -> Option<Vec<(usize, usize)>> {
+        Some(vec![(0, 0)])
+    }
+    fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        Panicky.eval(x, y)
+    }
+    fn jacobian(&self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        Panicky.jacobian(x, v)
+    }
+    fn hessian(&self, _: &[f64], _: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        v[0] = 0.0;
+        Ok(())
+    }
+}
+
+#[test]
+fn interior_point_reports_infeasible_problems() {
+    // x0^2 + x1^2 <= 1 and x0 + x1 >= 3.
+    let mut prog = MathematicalProgram::new();
+    let x = prog.new_continuous_variables(2, "x");
+    prog.add_linear_cost(&[1.0, 1.0], 0.0, &x).unwrap();
+    let disk = prog
+        .add_constraint(AutoDiff::new(conformance::DiskSq), -INF, 1.0, &x)
+        .unwrap();
+    prog.set_description(&disk, "unit disk").unwrap();
+    let a = SparseMatrix::from_triplets(1, 2, &[(0, 0, 1.0), (0, 1, 1.0)]).unwrap();
+    let far = prog.add_linear_constraint(&a, 3.0, INF, &x).unwrap();
+    prog.set_description(&far, "far away").unwrap();
+    let mut saw_restoration = false;
+    let r = InteriorPointSolver::new()
+        .solve_with_callback(&prog, &mut |info| {
+            saw_restoration |= info.restoration;
+            true
+        })
+        .unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::InfeasibleConstraints);
+    assert!(saw_restoration, "infeasibility is found by the restoration phase");
+    let bad = r.infeasible_constraints(1e-6);
+    assert!(
+        !bad.is_empty() && bad.iter().all(|n| n == "unit disk" || n == "far away"),
+        "{bad:?}"
+    );
+    // The closest point: x0 = x1 on the line between the disk and the
+    // half-plane.
+    assert!((r.x()[0] - r.x()[1]).abs() < 1e-4, "{:?}", r.x());
+    // Inconsistent equalities (x0 + x1 = 1 and = 2), and more equalities
+    // than free variables.
+    let mut prog = MathematicalProgram::new();
+    let x = prog.new_continuous_variables(2, "x");
+    prog.add_linear_equality_constraint(&a, 1.0, &x).unwrap();
+    prog.add_linear_equality_constraint(&a, 2.0, &x).unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::InfeasibleConstraints);
+    let (mut prog, x) = one_var(0.0);
+    let one = SparseMatrix::from_triplets(1, 1, &[(0, 0, 1.0)]).unwrap();
+    prog.add_linear_equality_constraint(&one, 1.0, &x).unwrap();
+    prog.add_linear_equality_constraint(&one, 2.0, &x).unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::NotEnoughDegreesOfFreedom);
+    let (mut prog, x) = one_var(1.0);
+    prog.add_bounding_box_constraint(3.0, 4.0, &x).unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::InvalidProblemDefinition);
+}
+
+#[test]
+fn interior_point_iteration_and_time_limits() {
+    let p = conformance::rosenbrock();
+    let r = InteriorPointSolver::new()
+        .with_option("max_iter", 3)
+        .solve(&p.prog)
+        .unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::IterationLimit);
+    assert_eq!(r.details().iterations, 3);
+    assert_eq!(r.details().iteration_log.len(), 4);
+    assert_ne!(
+        r.get_solution(&p.x).as_slice(),
+        &[-1.2, 1.0],
+        "the last iterate, not the start"
+    );
+    let r = InteriorPointSolver::new()
+        .with_option("max_wall_time", 1e-9)
+        .solve(&p.prog)
+        .unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::TimeLimit);
+    // The program's own options reach the solver too.
+    let mut prog = conformance::rosenbrock().prog;
+    prog.set_solver_option(SolverId::InteriorPoint, "max_iter", 2);
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::IterationLimit);
+    assert_eq!(r.details().iterations, 2);
+}
+
+#[test]
+fn interior_point_callback_can_stop_the_solve() {
+    let p = conformance::rosenbrock();
+    let mut seen = 0;
+    let r = InteriorPointSolver::new()
+        .solve_with_callback(&p.prog, &mut |info| {
+            seen = info.iteration;
+            info.iteration < 2
+        })
+        .unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::UserRequestedStop);
+    assert_eq!(seen, 2);
+    assert_eq!(r.details().iterations, 2);
+    assert_eq!(r.solver_id(), SolverId::InteriorPoint);
+    // A panicking callback stops the solve and is named.
+    let e = InteriorPointSolver::new()
+        .solve_with_callback(&p.prog, &mut |_| panic!("callback bug"))
+        .unwrap_err();
+    assert!(
+        matches!(&e, SolveError::EvaluatorPanicked { binding, .. } if binding == "<intermediate callback>"),
+        "{e}"
+    );
+}
+
+#[test]
+fn interior_point_panicking_evaluator_is_caught_and_named() {
+    let (mut prog, x) = one_var(-1.0); // pushes x up, into the panic
+    let c = prog
+        .add_constraint(PanickyWithHessian, -INF, 10.0, &x)
+        .unwrap();
+    prog.set_description(&c, "fragile constraint").unwrap();
+    match InteriorPointSolver::new().solve(&prog) {
+        Err(SolveError::EvaluatorPanicked {
+            binding,
+            message,
+            result,
+        }) => {
+            assert_eq!(binding, "fragile constraint");
+            assert!(message.contains("boom"), "{message}");
+            assert!(!result.is_success());
+            assert_eq!(result.x().len(), 1);
+            assert!(result.x()[0] <= 0.5, "the last accepted iterate");
+        }
+        other => panic!("expected EvaluatorPanicked, got {other:?}"),
+    }
+}
+
+#[test]
+fn interior_point_backs_off_from_nan_and_names_it() {
+    // min -x s.t. sqrt(1 - x) >= 0: trial steps past x = 1 get NaN.
+    let (mut prog, x) = one_var(-1.0);
+    let c = prog
+        .add_constraint(Domain { always: false }, 0.0, INF, &x)
+        .unwrap();
+    prog.set_description(&c, "sqrt domain").unwrap();
+    prog.set_initial_guess(&x, &[0.0]).unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    let d = r.details();
+    if d.evaluation_failure_count > 0 {
+        assert_eq!(d.evaluation_failures[0].binding, "sqrt domain");
+        assert!(matches!(
+            d.evaluation_failures[0].kind,
+            EvalFailureKind::NonFinite { .. }
+        ));
+    }
+    assert!(r.x()[0] <= 1.0 + 1e-9);
+    assert!((r.x()[0] - 1.0).abs() < 1e-4, "{:?} {:?}", r.x(), r.solution_result());
+
+    // Always NaN: the solve cannot succeed, and the reason names the binding.
+    let (mut prog, x) = one_var(-1.0);
+    let c = prog
+        .add_constraint(Domain { always: true }, 0.0, INF, &x)
+        .unwrap();
+    prog.set_description(&c, "always NaN").unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert_eq!(r.solution_result(), SolutionResult::InvalidNumberDetected);
+    assert!(r.details().evaluation_failure_count > 0);
+    let why = r.failure_reason().unwrap();
+    assert!(
+        why.contains("always NaN") && why.contains("not finite"),
+        "{why}"
+    );
+}
+
+#[test]
+fn interior_point_evaluator_errors_are_reported_like_nan() {
+    struct Refuses;
+    impl Evaluator for Refuses {
+        fn num_inputs(&self) -> usize {
+            1
+        }
+        fn num_outputs(&self) -> usize {
+            1
+        }
+        fn hessian_sparsity(&self) -> Option<Vec<(usize, usize)>> {
+            Some(vec![(0, 0)])
+        }
+        fn eval(&self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Err(EvalError::new("outside the workspace"))
+        }
+        fn jacobian(&self, _: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+            v[0] = 1.0;
+            Ok(())
+        }
+        fn hessian(&self, _: &[f64], _: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+            v[0] = 0.0;
+            Ok(())
+        }
+    }
+    let (mut prog, x) = one_var(1.0);
+    prog.add_constraint(Refuses, 0.0, 1.0, &x).unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert!(!r.is_success());
+    assert!(
+        r.failure_reason()
+            .unwrap()
+            .contains("outside the workspace")
+    );
+}
+
+#[test]
+fn interior_point_rejects_bad_settings_and_first_order_bindings() {
+    let p = conformance::hs071();
+    let e = InteriorPointSolver::new()
+        .with_settings(InteriorPointSettings {
+            tol: -1.0,
+            ..Default::default()
+        })
+        .solve(&p.prog)
+        .unwrap_err();
+    assert!(matches!(&e, SolveError::InvalidOption { name, .. } if name == "tol"), "{e}");
+    for (name, value) in [
+        ("no_such_option", OptionValue::Num(1.0)),
+        ("mu_strategy", OptionValue::Str("sideways".into())),
+        ("max_iter", OptionValue::Int(-3)),
+        ("bound_frac", OptionValue::Num(0.9)),
+        ("print_level", OptionValue::Int(9)),
+        ("max_wall_time", OptionValue::Num(f64::NAN)),
+        ("acceptable_tol", OptionValue::Str("tight".into())),
+    ] {
+        let e = InteriorPointSolver::new()
+            .with_option(name, value)
+            .solve(&p.prog)
+            .unwrap_err();
+        assert!(
+            matches!(&e, SolveError::InvalidOption { name: n, solver: "InteriorPoint", .. } if n == name),
+            "{name}: {e}"
+        );
+    }
+    // The program's options are validated too.
+    let mut prog = conformance::hs071().prog;
+    prog.set_solver_option(SolverId::InteriorPoint, "tol", 0.0);
+    assert!(InteriorPointSolver::new().solve(&prog).is_err());
+    // Bindings without second derivatives are refused by name.
+    let (mut prog, x) = one_var(1.0);
+    let c = prog.add_constraint(Panicky, -1.0, 0.25, &x).unwrap();
+    prog.set_description(&c, "first-order only").unwrap();
+    let e = InteriorPointSolver::new().solve(&prog).unwrap_err();
+    assert!(
+        matches!(&e, SolveError::Unsupported { .. }) && e.to_string().contains("first-order only"),
+        "{e}"
+    );
+    // A warm start of the wrong size.
+    let p = conformance::hs071();
+    let e = InteriorPointSolver::new()
+        .with_warm_start(WarmStart {
+            constraint_duals: vec![vec![0.0; 2], vec![0.0; 4]],
+            bound_lower_duals: vec![0.0; 3],
+            bound_upper_duals: vec![0.0; 4],
+        })
+        .solve(&p.prog)
+        .unwrap_err();
+    assert!(e.to_string().contains("bound_lower_duals"), "{e}");
+}

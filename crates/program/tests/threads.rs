@@ -1,6 +1,8 @@
 //! Concurrent solves: 8 threads solving different problems at once, with
 //! results equal to the serial ones. (Two Ipopt 3.11 solves at once crash
-//! MUMPS unless the backend serializes them.)
+//! MUMPS unless the backend serializes them; the interior-point backend
+//! has no lock, so its solves really run at the same time, also while
+//! Ipopt and NLopt solves run.)
 
 mod conformance;
 
@@ -10,7 +12,9 @@ use std::thread;
 fn solve(i: usize) -> (String, Vec<f64>, f64) {
     let problems = conformance::all();
     let p = &problems[i % problems.len()];
-    let r = if i % 4 == 3 {
+    let r = if i >= 24 {
+        InteriorPointSolver::new().solve(&p.prog).unwrap()
+    } else if i % 4 == 3 {
         NloptSolver::new(NloptAlgorithm::AugLag(LocalAlgorithm::Lbfgs))
             .solve(&p.prog)
             .unwrap()
@@ -22,7 +26,8 @@ fn solve(i: usize) -> (String, Vec<f64>, f64) {
 
 #[test]
 fn eight_threads_match_serial() {
-    let jobs: Vec<usize> = (0..24).collect();
+    // Jobs 0..24: Ipopt and NLopt; 24..48: the interior-point backend.
+    let jobs: Vec<usize> = (0..48).collect();
     let serial: Vec<_> = jobs.iter().map(|&i| solve(i)).collect();
     for _round in 0..3 {
         let handles: Vec<_> = (0..8)
