@@ -493,3 +493,28 @@ fn on_a_terminal_the_line_and_the_bar_are_drawn() {
     assert!(out.contains("bench") && out.contains("/4"), "drew: {out:?}");
     assert!(out.contains("row"), "println went missing: {out:?}");
 }
+
+#[test]
+fn a_saved_report_with_non_finite_numbers_reads_back() {
+    // serde_json writes NaN as null; reading must give NaN again
+    let mut report = example_report();
+    report.pairs[0].phi[0] = f64::NAN;
+    report.convergence[1].dual_infeasibility = f64::NAN;
+    report.bodies[0].inset = f64::NAN;
+    report.cost = f64::INFINITY;
+    let text = serde_json::to_string_pretty(&report).unwrap();
+    assert!(text.contains("null"));
+    let back = parse_report(&text, "result.json").expect("lenient read");
+    assert!(back.pairs[0].phi[0].is_nan());
+    assert!(back.convergence[1].dual_infeasibility.is_nan());
+    assert!(back.bodies[0].inset.is_nan());
+    assert!(back.cost.is_nan());
+    assert_eq!(back.pairs[0].phi[1], report.pairs[0].phi[1]);
+    assert_eq!(back.failure, None, "a null that is not a number stays null");
+    // a real type error is still reported, with its line
+    let bad = text.replacen("\"rho\": 3", "\"rho\": \"three\"", 1);
+    match parse_report(&bad, "result.json") {
+        Err(VizError::Json { line, .. }) => assert!(line > 1),
+        other => panic!("expected a JSON error, got {other:?}"),
+    }
+}

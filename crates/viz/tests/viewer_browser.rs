@@ -41,8 +41,8 @@ struct Run {
 }
 
 /// Run headless chromium on a file with extra arguments, with a deadline.
-fn run_chromium(page: &Path, extra: &[String], profile: &Path) -> Run {
-    let url = format!("file://{}", page.display());
+fn run_chromium(page: &Path, fragment: &str, extra: &[String], profile: &Path) -> Run {
+    let url = format!("file://{}{fragment}", page.display());
     let mut cmd = Command::new(chromium());
     cmd.args([
         "--headless",
@@ -124,12 +124,18 @@ fn load(dir: &Path, html: &str) -> Loaded {
     let shot_path = dir.join("screenshot.png");
     let a = run_chromium(
         &page,
+        "",
         &[format!("--screenshot={}", shot_path.display())],
         &dir.join("profile-a"),
     );
     let bytes = std::fs::read(&shot_path)
         .unwrap_or_else(|e| panic!("chromium wrote no screenshot ({e}); its log:\n{}", a.stderr));
-    let b = run_chromium(&page, &["--dump-dom".to_string()], &dir.join("profile-b"));
+    let b = run_chromium(
+        &page,
+        "",
+        &["--dump-dom".to_string()],
+        &dir.join("profile-b"),
+    );
     let mut errors = script_errors(&a.stderr);
     errors.extend(script_errors(&b.stderr));
     Loaded {
@@ -260,4 +266,70 @@ fn a_broken_page_is_caught() {
     assert_eq!(attr, "error", "a broken page reported '{attr}' ({text})");
     assert!(text.contains("script error"), "status text: {text}");
     assert!(!page.errors.is_empty(), "the log check missed the error");
+}
+
+/// The value of an attribute of `<body>` in a dumped DOM.
+fn body_attr(dom: &str, name: &str) -> String {
+    let body = dom
+        .split("<body")
+        .nth(1)
+        .and_then(|s| s.split('>').next())
+        .unwrap_or("");
+    body.split(&format!("{name}=\""))
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .unwrap_or("")
+        .to_string()
+}
+
+#[test]
+fn the_controls_respond_like_they_should() {
+    // `#selftest` drives the page with synthetic events (drag, wheel,
+    // double-click, slider, arrow key, smoothed-set toggle, pair click,
+    // play) and records what did not react; the virtual time budget then
+    // lets the playback run to the last knot
+    let dir = out_dir("browser-selftest");
+    let report = example_report();
+    let html = viewer_html(&report, &RenderOptions::default()).expect("viewer");
+    let page = dir.join("viewer.html");
+    std::fs::write(&page, &html).expect("write page");
+    let run = run_chromium(
+        &page,
+        "#selftest",
+        &["--dump-dom".to_string()],
+        &dir.join("profile"),
+    );
+    let errors = script_errors(&run.stderr);
+    assert!(errors.is_empty(), "script errors:\n{}", errors.join("\n"));
+    assert_eq!(body_attr(&run.stdout, "data-selftest"), "pass");
+    assert_eq!(body_attr(&run.stdout, "data-status"), "ok");
+    let last = report.bodies[0].poses.len() - 1;
+    assert_eq!(
+        body_attr(&run.stdout, "data-knot"),
+        last.to_string(),
+        "playback did not reach the last knot"
+    );
+    assert!(
+        run.stdout.contains(&format!("knot {last} / {last}")),
+        "the knot label did not follow"
+    );
+
+    // the address sets the state: knot 5 with the smoothed sets
+    let run = run_chromium(
+        &page,
+        "#knot=5&smooth=1&pair=1",
+        &["--dump-dom".to_string()],
+        &dir.join("profile-2"),
+    );
+    assert_eq!(body_attr(&run.stdout, "data-knot"), "5");
+    let (attr, text) = status(&run.stdout);
+    assert_eq!(attr, "ok", "{text}");
+    let drawn: usize = text
+        .split_whitespace()
+        .find_map(|w| w.parse().ok())
+        .unwrap_or(0);
+    assert!(
+        drawn > 300,
+        "smoothed sets not drawn from the address: {text}"
+    );
 }

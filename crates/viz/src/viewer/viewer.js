@@ -235,7 +235,7 @@
     canvas.addEventListener('pointerdown', function (e) {
       drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 || e.button === 1 };
       canvas.classList.add('dragging');
-      if (canvas.setPointerCapture) { canvas.setPointerCapture(e.pointerId); }
+      try { if (canvas.setPointerCapture) { canvas.setPointerCapture(e.pointerId); } } catch (err) { /* synthetic or stale pointer */ }
     });
     canvas.addEventListener('pointermove', function (e) {
       if (!drag) { return; }
@@ -629,15 +629,87 @@
         cells[0].parentNode.classList.toggle('selected', st.selected === i);
       });
     }
-    function update() {
+    var update = function () {
       updateText();
       var n = render();
       renderPlot();
       return n;
+    };
+    // the page's state from its address: viewer.html#knot=12&smooth=1 ...
+    function hashParams() {
+      var out = {};
+      (window.location.hash || '').replace(/^#/, '').split('&').forEach(function (kv) {
+        if (!kv) { return; }
+        var i = kv.indexOf('=');
+        out[decodeURIComponent(i < 0 ? kv : kv.slice(0, i))] = i < 0 ? '1' : decodeURIComponent(kv.slice(i + 1));
+      });
+      return out;
     }
-    var drawn = update();
-    setStatus(drawn > 0 ? 'ok' : 'empty', (drawn > 0 ? 'ok: ' : 'nothing drawn: ') + drawn + ' polygons drawn at knot ' +
-      st.knot + ' of ' + K + ' knots, ' + bodies.length + ' bodies');
+    var params = hashParams();
+    function flag(name, current) { return name in params ? params[name] !== '0' : current; }
+    if ('az' in params && isFinite(parseFloat(params.az))) { st.az = parseFloat(params.az) * Math.PI / 180; }
+    if ('el' in params && isFinite(parseFloat(params.el))) { st.el = parseFloat(params.el) * Math.PI / 180; }
+    if ('zoom' in params && parseFloat(params.zoom) > 0) { st.zoom = parseFloat(params.zoom); }
+    st.exact = flag('exact', st.exact);
+    st.smooth = flag('smooth', st.smooth) && hasSmooth;
+    st.path = flag('path', st.path);
+    st.names = flag('names', st.names);
+    if ('pair' in params) { var pi = parseInt(params.pair, 10); st.selected = pi >= 0 && pi < pairs.length ? pi : -1; }
+    document.getElementById('show-exact').checked = st.exact;
+    smoothBox.checked = st.smooth;
+    document.getElementById('show-path').checked = st.path;
+    document.getElementById('show-names').checked = st.names;
+    if ('knot' in params) { st.knot = Math.max(0, Math.min(K - 1, parseInt(params.knot, 10) || 0)); slider.value = String(st.knot); }
+
+    var lastDrawn = 0;
+    var baseUpdate = update;
+    update = function () {
+      lastDrawn = baseUpdate();
+      document.body.setAttribute('data-knot', String(st.knot));
+      setStatus(lastDrawn > 0 ? 'ok' : 'empty', (lastDrawn > 0 ? 'ok: ' : 'nothing drawn: ') + lastDrawn +
+        ' polygons drawn at knot ' + st.knot + ' of ' + K + ' knots, ' + bodies.length + ' bodies');
+      return lastDrawn;
+    };
+    update();
+
+    // #selftest: drive the controls with synthetic events, as a person
+    // would, and record what did not react (data-selftest on <body>)
+    function selfTest() {
+      var errs = [];
+      function pointer(type, x, y) {
+        canvas.dispatchEvent(new PointerEvent(type, { clientX: x, clientY: y, button: 0, pointerId: 1, bubbles: true }));
+      }
+      var az0 = st.az, el0 = st.el;
+      pointer('pointerdown', 300, 300); pointer('pointermove', 360, 330); pointer('pointerup', 360, 330);
+      if (!(Math.abs(st.az - az0) > 0.1 && Math.abs(st.el - el0) > 0.05)) { errs.push('dragging did not orbit'); }
+      var zoom0 = st.zoom;
+      canvas.dispatchEvent(new WheelEvent('wheel', { deltaY: -300, bubbles: true, cancelable: true }));
+      if (!(st.zoom > zoom0)) { errs.push('the wheel did not zoom'); }
+      canvas.dispatchEvent(new MouseEvent('dblclick', { bubbles: true }));
+      if (st.zoom !== 1 || st.az !== data.camera.azimuth) { errs.push('double-click did not reset the view'); }
+      slider.value = String(Math.min(K - 1, 2));
+      slider.dispatchEvent(new Event('input', { bubbles: true }));
+      if (st.knot !== Math.min(K - 1, 2)) { errs.push('the slider did not move the knot'); }
+      document.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowRight', bubbles: true }));
+      if (st.knot !== Math.min(K - 1, 3)) { errs.push('the right arrow did not step'); }
+      if (hasSmooth) {
+        var before = lastDrawn;
+        smoothBox.click();
+        if (!st.smooth || !(lastDrawn > before)) { errs.push('the smoothed sets did not appear'); }
+        smoothBox.click();
+      }
+      if (rows.length) {
+        rows[0][0].parentNode.click();
+        if (st.selected !== 0) { errs.push('clicking a pair did not select it'); }
+        rows[0][0].parentNode.click();
+      }
+      setKnot(0);
+      playBtn.click();
+      if (!st.playing) { errs.push('play did not start'); }
+      document.body.setAttribute('data-selftest', errs.length ? 'fail: ' + errs.join('; ') : 'pass');
+    }
+    if (params.selftest) { selfTest(); }
+    else if (flag('play', false)) { setPlaying(true); }
   }
 
   try {
