@@ -14,7 +14,6 @@
 #[allow(dead_code)]
 #[path = "chain.rs"]
 mod chain;
-#[allow(dead_code)]
 #[path = "../tests/conformance/mod.rs"]
 mod conformance;
 
@@ -93,10 +92,21 @@ fn main() {
         .ok()
         .map(|s| s.split(',').filter_map(|v| v.trim().parse().ok()).collect())
         .unwrap_or_else(|| vec![100, 500, 2000]);
-    println!("Ipopt 3.11 + MUMPS vs the pure-Rust interior point, exact Hessians, {runs} runs, medians");
+    println!(
+        "Ipopt 3.11 + MUMPS vs the pure-Rust interior point, exact Hessians, {runs} runs, medians"
+    );
     println!(
         "{:<16} {:>6} {:>6} {:<14} {:>5} {:>9} {:>8} {:>8} {:>9} {:>14} status",
-        "problem", "vars", "rows", "solver", "iter", "total ms", "ms/iter", "eval ms", "own/iter", "cost"
+        "problem",
+        "vars",
+        "rows",
+        "solver",
+        "iter",
+        "total ms",
+        "ms/iter",
+        "eval ms",
+        "own/iter",
+        "cost"
     );
     let mut ratios = Vec::new();
     for &n in &sizes {

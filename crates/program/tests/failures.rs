@@ -461,7 +461,9 @@ fn constraint_bounds_can_be_updated_between_solves() {
     prog.update_constraint_bounds(&c, 0.5, INF).unwrap();
     let r = IpoptSolver::new().solve(&prog).unwrap();
     assert!((r.x()[0] - 0.5).abs() < 1e-6);
-    let e = prog.update_constraint_bounds(&c, [1.0, 2.0], INF).unwrap_err();
+    let e = prog
+        .update_constraint_bounds(&c, [1.0, 2.0], INF)
+        .unwrap_err();
     assert!(matches!(e, ProgramError::DimensionMismatch { .. }), "{e}");
     let e = prog.update_constraint_bounds(&c, 3.0, 1.0).unwrap_err();
     assert!(matches!(e, ProgramError::InvertedBounds { .. }), "{e}");
@@ -514,7 +516,10 @@ fn interior_point_reports_infeasible_problems() {
         })
         .unwrap();
     assert_eq!(r.solution_result(), SolutionResult::InfeasibleConstraints);
-    assert!(saw_restoration, "infeasibility is found by the restoration phase");
+    assert!(
+        saw_restoration,
+        "infeasibility is found by the restoration phase"
+    );
     let bad = r.infeasible_constraints(1e-6);
     assert!(
         !bad.is_empty() && bad.iter().all(|n| n == "unit disk" || n == "far away"),
@@ -536,11 +541,17 @@ fn interior_point_reports_infeasible_problems() {
     prog.add_linear_equality_constraint(&one, 1.0, &x).unwrap();
     prog.add_linear_equality_constraint(&one, 2.0, &x).unwrap();
     let r = InteriorPointSolver::new().solve(&prog).unwrap();
-    assert_eq!(r.solution_result(), SolutionResult::NotEnoughDegreesOfFreedom);
+    assert_eq!(
+        r.solution_result(),
+        SolutionResult::NotEnoughDegreesOfFreedom
+    );
     let (mut prog, x) = one_var(1.0);
     prog.add_bounding_box_constraint(3.0, 4.0, &x).unwrap();
     let r = InteriorPointSolver::new().solve(&prog).unwrap();
-    assert_eq!(r.solution_result(), SolutionResult::InvalidProblemDefinition);
+    assert_eq!(
+        r.solution_result(),
+        SolutionResult::InvalidProblemDefinition
+    );
 }
 
 #[test]
@@ -637,7 +648,12 @@ fn interior_point_backs_off_from_nan_and_names_it() {
         ));
     }
     assert!(r.x()[0] <= 1.0 + 1e-9);
-    assert!((r.x()[0] - 1.0).abs() < 1e-4, "{:?} {:?}", r.x(), r.solution_result());
+    assert!(
+        (r.x()[0] - 1.0).abs() < 1e-4,
+        "{:?} {:?}",
+        r.x(),
+        r.solution_result()
+    );
 
     // Always NaN: the solve cannot succeed, and the reason names the binding.
     let (mut prog, x) = one_var(-1.0);
@@ -701,7 +717,10 @@ fn interior_point_rejects_bad_settings_and_first_order_bindings() {
         })
         .solve(&p.prog)
         .unwrap_err();
-    assert!(matches!(&e, SolveError::InvalidOption { name, .. } if name == "tol"), "{e}");
+    assert!(
+        matches!(&e, SolveError::InvalidOption { name, .. } if name == "tol"),
+        "{e}"
+    );
     for (name, value) in [
         ("no_such_option", OptionValue::Num(1.0)),
         ("mu_strategy", OptionValue::Str("sideways".into())),

@@ -3,9 +3,7 @@
 
 mod conformance;
 
-use mott_program::{
-    InteriorPointSettings, InteriorPointSolver, IpoptSolver, MuStrategy, Solver,
-};
+use mott_program::{InteriorPointSettings, InteriorPointSolver, IpoptSolver, MuStrategy, Solver};
 
 fn monotone() -> InteriorPointSolver {
     InteriorPointSolver::new()
@@ -74,12 +72,11 @@ fn iterations_and_multipliers_match_ipopt() {
         let ipopt = IpoptSolver::new().solve(&p.prog).unwrap();
         let (a, b) = (ours.details().iterations, ipopt.details().iterations);
         assert!(a <= 2 * b + 10, "{}: {a} iterations, Ipopt {b}", p.name);
-        for (binding, (c, d)) in p
-            .prog
-            .constraints()
-            .iter()
-            .zip(ours.constraint_reports().iter().zip(ipopt.constraint_reports()))
-        {
+        for (binding, (c, d)) in p.prog.constraints().iter().zip(
+            ours.constraint_reports()
+                .iter()
+                .zip(ipopt.constraint_reports()),
+        ) {
             let _ = binding;
             for (u, v) in c.duals.iter().zip(&d.duals) {
                 assert!(
@@ -92,11 +89,27 @@ fn iterations_and_multipliers_match_ipopt() {
                 );
             }
         }
-        for (u, v) in ours.bound_lower_duals().iter().zip(ipopt.bound_lower_duals()) {
-            assert!((u - v).abs() <= 1e-4 * v.abs().max(1.0), "{}: z_L {u} vs {v}", p.name);
+        for (u, v) in ours
+            .bound_lower_duals()
+            .iter()
+            .zip(ipopt.bound_lower_duals())
+        {
+            assert!(
+                (u - v).abs() <= 1e-4 * v.abs().max(1.0),
+                "{}: z_L {u} vs {v}",
+                p.name
+            );
         }
-        for (u, v) in ours.bound_upper_duals().iter().zip(ipopt.bound_upper_duals()) {
-            assert!((u - v).abs() <= 1e-4 * v.abs().max(1.0), "{}: z_U {u} vs {v}", p.name);
+        for (u, v) in ours
+            .bound_upper_duals()
+            .iter()
+            .zip(ipopt.bound_upper_duals())
+        {
+            assert!(
+                (u - v).abs() <= 1e-4 * v.abs().max(1.0),
+                "{}: z_U {u} vs {v}",
+                p.name
+            );
         }
     }
 }

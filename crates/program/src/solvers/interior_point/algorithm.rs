@@ -8,6 +8,10 @@
 //! multipliers of the bounds of `w`. All quantities are of the scaled
 //! problem.
 
+// Index loops over parallel arrays (w, bounds, multipliers, steps) read
+// better than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use super::kkt::{Kkt, max_abs};
 use super::nlp::Nlp;
 use super::{InteriorPointSettings, ResolvedWarmStart};
@@ -403,7 +407,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
         // Starting point strictly inside the bounds.
         let (push, frac) = match warm {
-            Some(_) => (self.set.warm_start_bound_push, self.set.warm_start_bound_push),
+            Some(_) => (
+                self.set.warm_start_bound_push,
+                self.set.warm_start_bound_push,
+            ),
             None => (self.set.bound_push, self.set.bound_frac),
         };
         for i in 0..n {
@@ -471,7 +478,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
             Some(f) => self.f = f,
             None => return false,
         }
-        self.nlp.g(x, &mut self.g) && self.nlp.grad(x, &mut self.grad) && self.nlp.jac(x, &mut self.jac)
+        self.nlp.g(x, &mut self.g)
+            && self.nlp.grad(x, &mut self.grad)
+            && self.nlp.jac(x, &mut self.jac)
     }
 
     fn update_c(&mut self) {
@@ -717,7 +726,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
             if !self.free_mode {
                 self.monotone_update();
             }
-            if !self.nlp.hess(&self.w[..self.n], 1.0, &self.y, &mut self.hess) {
+            if !self
+                .nlp
+                .hess(&self.w[..self.n], 1.0, &self.y, &mut self.hess)
+            {
                 return self.stop_for_failure();
             }
             self.compute_sigma(None);
@@ -870,7 +882,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
 
     /// The effective diagonal of slack `i` (eliminated from the system).
     fn slack_diag(&self, i: usize, resto: bool) -> f64 {
-        let prox = if resto { self.resto_zeta() * self.dr[i] * self.dr[i] } else { 0.0 };
+        let prox = if resto {
+            self.resto_zeta() * self.dr[i] * self.dr[i]
+        } else {
+            0.0
+        };
         self.sigma[i] + prox + self.delta_w
     }
 
@@ -943,7 +959,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
         if self.set.print_level >= 3 {
             println!("    inertia correction: delta_w = {:.2e}", self.delta_w);
         }
-        if self.delta_w > DW_MAX { Err(()) } else { Ok(()) }
+        if self.delta_w > DW_MAX {
+            Err(())
+        } else {
+            Ok(())
+        }
     }
 
     /// Solves for the step with barrier parameter `mu` (the constraint
@@ -990,7 +1010,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
             let ck = if soc { self.ct[k] } else { self.c[k] };
             match self.row[k] {
                 Row::Ineq => {
-                    let r = if resto { self.bg[i] } else { self.bg[i] - self.y[k] };
+                    let r = if resto {
+                        self.bg[i]
+                    } else {
+                        self.bg[i] - self.y[k]
+                    };
                     self.rs[k] = r;
                     self.rhs[i] = -ck - r / self.slack_diag(i, resto);
                 }
@@ -999,7 +1023,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
         }
         let ratio = self.kkt.solve(&self.rhs, &mut self.sol);
-        if !(ratio <= SINGULAR_RATIO) {
+        if ratio.is_nan() || ratio > SINGULAR_RATIO {
             if self.set.print_level >= 3 {
                 println!("    inaccurate solve: residual ratio {ratio:.2e}");
             }
@@ -1119,7 +1143,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
         (theta0, phi0, dphi): (f64, f64, f64),
         alpha: f64,
     ) -> Option<bool> {
-        if !(theta_t <= self.theta_max) || !phi_t.is_finite() || self.in_filter(theta_t, phi_t) {
+        if theta_t.is_nan()
+            || theta_t > self.theta_max
+            || !phi_t.is_finite()
+            || self.in_filter(theta_t, phi_t)
+        {
             return None;
         }
         let slack = 10.0 * f64::EPSILON * phi0.abs();
@@ -1128,7 +1156,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
         if switching && theta0 <= self.theta_min {
             (phi_t - phi0 - ETA_PHI * alpha * dphi <= slack).then_some(true)
         } else {
-            (theta_t <= (1.0 - GAMMA_THETA) * theta0 || phi_t - (phi0 - GAMMA_PHI * theta0) <= slack)
+            (theta_t <= (1.0 - GAMMA_THETA) * theta0
+                || phi_t - (phi0 - GAMMA_PHI * theta0) <= slack)
                 .then_some(false)
         }
     }
@@ -1191,7 +1220,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
             };
             if let Some(f_type) = verdict {
                 let alpha_z = self.max_dual_step(self.tau);
-                return self.accept(alpha, alpha_z, f_type, reference).map(|_| Search::Accepted);
+                return self
+                    .accept(alpha, alpha_z, f_type, reference)
+                    .map(|_| Search::Accepted);
             }
             if first && theta_t >= theta0 && self.m > 0 {
                 if let Some(accepted) = self.second_order_correction(alpha, reference)? {
@@ -1230,7 +1261,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
         self.save_step();
         let mut theta_old = self.theta(&self.ct);
         // c_soc = alpha c + c(trial), kept in `ct` for the solve.
-        let mut csoc: Vec<f64> = (0..self.m).map(|k| alpha0 * self.c[k] + self.ct[k]).collect();
+        let mut csoc: Vec<f64> = (0..self.m)
+            .map(|k| alpha0 * self.c[k] + self.ct[k])
+            .collect();
         let mut result = None;
         for _ in 0..MAX_SOC {
             self.ct.copy_from_slice(&csoc);
@@ -1277,7 +1310,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
     ) -> Result<(), Status> {
         if !f_type {
             let entry = ((1.0 - GAMMA_THETA) * theta0, phi0 - GAMMA_PHI * theta0);
-            self.filter.retain(|&(t, p)| !(t >= entry.0 && p >= entry.1));
+            self.filter
+                .retain(|&(t, p)| !(t >= entry.0 && p >= entry.1));
             self.filter.push(entry);
         }
         self.w.copy_from_slice(&self.wt);
@@ -1306,12 +1340,20 @@ impl<'a, 'p> Ipm<'a, 'p> {
         for i in 0..self.n + self.m {
             if self.hl[i] {
                 let s = self.sl(&self.w, i);
-                let z = if resto { &mut self.zlr[i] } else { &mut self.zl[i] };
+                let z = if resto {
+                    &mut self.zlr[i]
+                } else {
+                    &mut self.zl[i]
+                };
                 *z = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
             }
             if self.hu[i] {
                 let s = self.su(&self.w, i);
-                let z = if resto { &mut self.zur[i] } else { &mut self.zu[i] };
+                let z = if resto {
+                    &mut self.zur[i]
+                } else {
+                    &mut self.zu[i]
+                };
                 *z = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
             }
         }
@@ -1395,7 +1437,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 if e > KAPPA_EPS * self.mu_resto || self.mu_resto <= MU_MIN {
                     break;
                 }
-                self.mu_resto = MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
+                self.mu_resto =
+                    MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
             }
             self.mu_resto_sqrt = self.mu_resto.sqrt();
             let tau_r = TAU_MIN.max(1.0 - self.mu_resto);
@@ -1452,8 +1495,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 }
                 self.set_trial(alpha);
                 if self.evaluate_trial() {
-                    let psi = self.resto_merit(&self.ct, &self.wt)
-                        + alpha * alpha * prox;
+                    let psi = self.resto_merit(&self.ct, &self.wt) + alpha * alpha * prox;
                     if psi - psi0 <= 1e-4 * alpha * dpsi + 10.0 * f64::EPSILON * psi0.abs() {
                         break;
                     }
@@ -1486,7 +1528,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
             let theta = self.theta(&self.c);
             let phi = self.barrier(&self.w, self.f, self.mu);
-            if theta <= KAPPA_RESTO * theta_start && !self.in_filter(theta, phi) && theta <= self.theta_max
+            if theta <= KAPPA_RESTO * theta_start
+                && !self.in_filter(theta, phi)
+                && theta <= self.theta_max
             {
                 break;
             }
@@ -1547,9 +1591,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         self.log.push(info);
         if self.set.print_level >= 1 {
             if self.iter == 0 {
-                println!(
-                    "iter    objective      inf_pr    inf_du  lg(mu)  lg(rg)  alpha_pr"
-                );
+                println!("iter    objective      inf_pr    inf_du  lg(mu)  lg(rg)  alpha_pr");
             }
             println!(
                 "{:4}{} {:14.7e} {:9.2e} {:9.2e} {:7.2} {:>7} {:9.2e}",

@@ -83,11 +83,23 @@ impl Kkt {
         let mut it = slots.into_iter();
         let hess_slot = kept_h
             .iter()
-            .map(|&k| if k { it.next().unwrap_or(DROPPED) } else { DROPPED })
+            .map(|&k| {
+                if k {
+                    it.next().unwrap_or(DROPPED)
+                } else {
+                    DROPPED
+                }
+            })
             .collect();
         let jac_slot = kept_j
             .iter()
-            .map(|&k| if k { it.next().unwrap_or(DROPPED) } else { DROPPED })
+            .map(|&k| {
+                if k {
+                    it.next().unwrap_or(DROPPED)
+                } else {
+                    DROPPED
+                }
+            })
             .collect();
         Self {
             n,
@@ -178,7 +190,7 @@ impl Kkt {
                 *s += c;
             }
             let new_ratio = self.residual(rhs, sol, rhs_norm);
-            if !(new_ratio < ratio) {
+            if new_ratio.is_nan() || new_ratio >= ratio {
                 // Refinement made it worse: keep the previous solution.
                 for (s, &c) in sol.iter_mut().zip(&self.corr) {
                     *s -= c;

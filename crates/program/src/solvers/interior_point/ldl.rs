@@ -219,7 +219,7 @@ impl Ldl {
                 d -= l * yj;
                 self.lx[pos] = l;
             }
-            if !(d.abs() > tiny) {
+            if d.is_nan() || d.abs() <= tiny {
                 // Also catches NaN.
                 d = self.sign[k] * replacement;
                 inertia.replaced += 1;

@@ -193,7 +193,10 @@ impl InteriorPointSettings {
         positive("mu_init", self.mu_init)?;
         positive("bound_push", self.bound_push)?;
         positive("warm_start_bound_push", self.warm_start_bound_push)?;
-        positive("warm_start_mult_bound_push", self.warm_start_mult_bound_push)?;
+        positive(
+            "warm_start_mult_bound_push",
+            self.warm_start_mult_bound_push,
+        )?;
         positive("nlp_scaling_max_gradient", self.nlp_scaling_max_gradient)?;
         if !(self.bound_frac > 0.0 && self.bound_frac <= 0.5) {
             return Err(bad(
@@ -399,8 +402,8 @@ impl InteriorPointSolver {
             None => None,
         };
         let x0 = asm.initial_point();
-        let out = Ipm::new(&settings, nlp::Nlp::new(&mut asm), callback, started)
-            .run(&x0, warm.as_ref());
+        let out =
+            Ipm::new(&settings, nlp::Nlp::new(&mut asm), callback, started).run(&x0, warm.as_ref());
         let (status, code, name) = map_status(out.status);
         let raw = RawOutcome {
             solver: SolverId::InteriorPoint,
@@ -459,18 +462,30 @@ fn resolve_warm_start(ws: &WarmStart, asm: &Assembly<'_>) -> Result<ResolvedWarm
     }
     let bindings = prog.constraints().len();
     if ws.constraint_duals.len() != bindings {
-        return Err(wrong("constraint_duals", bindings, ws.constraint_duals.len()));
+        return Err(wrong(
+            "constraint_duals",
+            bindings,
+            ws.constraint_duals.len(),
+        ));
     }
     let mut y = vec![0.0; asm.m];
     for (index, duals) in ws.constraint_duals.iter().enumerate() {
         if let Some(rows) = asm.constraint_rows(index) {
             if duals.len() != rows.len() {
-                return Err(wrong("a binding's constraint_duals", rows.len(), duals.len()));
+                return Err(wrong(
+                    "a binding's constraint_duals",
+                    rows.len(),
+                    duals.len(),
+                ));
             }
             y[rows].copy_from_slice(duals);
         }
     }
-    let clean = |v: &[f64]| v.iter().map(|&z| if z.is_finite() { z.max(0.0) } else { 0.0 }).collect();
+    let clean = |v: &[f64]| {
+        v.iter()
+            .map(|&z| if z.is_finite() { z.max(0.0) } else { 0.0 })
+            .collect()
+    };
     Ok(ResolvedWarmStart {
         y,
         z_lower: clean(&ws.bound_lower_duals),
@@ -512,7 +527,11 @@ fn map_status(s: Status) -> (SolutionResult, i32, &'static str) {
             -10,
             "Not_Enough_Degrees_Of_Freedom",
         ),
-        Status::InvalidProblem => (R::InvalidProblemDefinition, -11, "Invalid_Problem_Definition"),
+        Status::InvalidProblem => (
+            R::InvalidProblemDefinition,
+            -11,
+            "Invalid_Problem_Definition",
+        ),
         Status::InvalidNumber => (R::InvalidNumberDetected, -13, "Invalid_Number_Detected"),
     }
 }
