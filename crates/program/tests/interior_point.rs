@@ -113,3 +113,81 @@ fn iterations_and_multipliers_match_ipopt() {
         }
     }
 }
+
+use mott_program::{MathematicalProgram, SolutionResult, SparseMatrix, WarmStart};
+
+const INF: f64 = f64::INFINITY;
+
+/// Degenerate and awkward programs: a linear program with free variables
+/// (no curvature at all), a repeated equality (rank-deficient Jacobian),
+/// fixed variables, free rows.
+#[test]
+fn degenerate_programs() {
+    // LP: min x0 + 2 x1 s.t. x0 + x1 = 1, x0 - x1 free row, x1 >= 0, x0 <= 0.75.
+    let mut prog = MathematicalProgram::new();
+    let x = prog.new_continuous_variables(3, "x");
+    prog.add_linear_cost(&[1.0, 2.0, 0.0], 0.0, &x).unwrap();
+    let a = SparseMatrix::from_triplets(1, 3, &[(0, 0, 1.0), (0, 1, 1.0)]).unwrap();
+    let eq = prog.add_linear_equality_constraint(&a, 1.0, &x).unwrap();
+    // The same equality again: the Jacobian loses rank.
+    prog.add_linear_equality_constraint(&a, 1.0, &x).unwrap();
+    let free = SparseMatrix::from_triplets(1, 3, &[(0, 0, 1.0), (0, 1, -1.0)]).unwrap();
+    prog.add_linear_constraint(&free, -INF, INF, &x).unwrap();
+    prog.add_bounding_box_constraint(0.0, INF, &x.slice(1..2))
+        .unwrap();
+    prog.add_bounding_box_constraint(-INF, 0.75, &x.slice(0..1))
+        .unwrap();
+    // x2 is fixed at 3.
+    prog.add_bounding_box_constraint(3.0, 3.0, &x.slice(2..3))
+        .unwrap();
+    let r = InteriorPointSolver::new().solve(&prog).unwrap();
+    assert!(r.is_success(), "{:?}", r.failure_reason());
+    let s = r.get_solution(&x);
+    assert!((s[0] - 0.75).abs() < 1e-6 && (s[1] - 0.25).abs() < 1e-6 && s[2] == 3.0, "{s}");
+    assert!((r.optimal_cost() - 1.25).abs() < 1e-6);
+    // The two equalities share the multiplier -2 between them.
+    let y0 = r.get_dual_solution(&eq).unwrap()[0];
+    let y1 = r.get_dual_solution(&prog.constraints()[1]).unwrap()[0];
+    assert!((y0 + y1 + 2.0).abs() < 1e-5, "{y0} {y1}");
+}
+
+/// A second solve from the first one's primal and dual solution takes
+/// fewer iterations.
+#[test]
+fn warm_start_takes_fewer_iterations() {
+    let mut p = conformance::hs071();
+    let cold = monotone().solve(&p.prog).unwrap();
+    p.prog.set_initial_guess(&p.x, cold.x()).unwrap();
+    let warm = InteriorPointSolver::new()
+        .with_option("mu_init", 1e-6)
+        .with_warm_start(WarmStart::from_result(&cold))
+        .solve(&p.prog)
+        .unwrap();
+    assert!(warm.is_success(), "{:?}", warm.failure_reason());
+    assert!(
+        warm.details().iterations < cold.details().iterations,
+        "warm {} vs cold {}",
+        warm.details().iterations,
+        cold.details().iterations
+    );
+    conformance::check(&p, &warm, 1e-6, 1e-7);
+}
+
+/// An unbounded objective is not reported as a solution.
+#[test]
+fn unbounded_program_is_not_a_solution() {
+    let mut prog = MathematicalProgram::new();
+    let x = prog.new_continuous_variables(1, "x");
+    prog.add_linear_cost(&[1.0], 0.0, &x).unwrap();
+    let r = InteriorPointSolver::new()
+        .with_option("max_iter", 200)
+        .solve(&prog)
+        .unwrap();
+    assert!(!r.is_success(), "{:?}", r.solution_result());
+    assert!(matches!(
+        r.solution_result(),
+        SolutionResult::DivergingIterates
+            | SolutionResult::IterationLimit
+            | SolutionResult::SearchDirectionTooSmall
+    ));
+}
