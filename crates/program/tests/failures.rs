@@ -520,6 +520,11 @@ fn interior_point_reports_infeasible_problems() {
         saw_restoration,
         "infeasibility is found by the restoration phase"
     );
+    assert_eq!(
+        r.details().iteration_log.len(),
+        r.details().iterations + 1,
+        "one log entry per iteration, restoration included"
+    );
     let bad = r.infeasible_constraints(1e-6);
     assert!(
         !bad.is_empty() && bad.iter().all(|n| n == "unit disk" || n == "far away"),

@@ -179,6 +179,7 @@ pub(super) struct Ipm<'a, 'p> {
     zur: Vec<f64>,
     mu_resto: f64,
     mu_resto_sqrt: f64,
+    just_restored: bool,
 }
 
 fn push_into(v: f64, l: f64, u: f64, push: f64, frac: f64) -> f64 {
@@ -318,6 +319,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             zur: z(),
             mu_resto: 0.0,
             mu_resto_sqrt: 0.0,
+            just_restored: false,
             nlp,
         }
     }
@@ -582,8 +584,13 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
         }
         let pr = max_abs(&self.c);
+        (du, pr, self.complementarity(mu))
+    }
+
+    /// `max |S z - mu|` over the bounds.
+    fn complementarity(&self, mu: f64) -> f64 {
         let mut co: f64 = 0.0;
-        for i in 0..n + self.m {
+        for i in 0..self.n + self.m {
             if self.hl[i] {
                 co = co.max((self.sl(&self.w, i) * self.zl[i] - mu).abs());
             }
@@ -591,7 +598,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 co = co.max((self.su(&self.w, i) * self.zu[i] - mu).abs());
             }
         }
-        (du, pr, co)
+        co
     }
 
     /// Ipopt's `s_d`, `s_c` scaling of the optimality error.
@@ -690,7 +697,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
             let so = self.nlp.obj_scale;
             let pr_unscaled = self.unscaled_violation(&self.c);
             self.last_dual_inf = du / so;
-            if !self.report(false) {
+            // After a restoration phase its last iteration was reported.
+            if !std::mem::take(&mut self.just_restored) && !self.report(false) {
                 return if self.nlp.fatal.is_some() {
                     Status::Panicked
                 } else {
@@ -724,7 +732,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 self.adaptive_mode_check(e0);
             }
             if !self.free_mode {
-                self.monotone_update();
+                self.monotone_update(du, pr, e0);
             }
             if !self
                 .nlp
@@ -753,6 +761,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                     if let Err(s) = self.restoration() {
                         return s;
                     }
+                    self.just_restored = true;
                     continue;
                 }
                 Err(s) => return s,
@@ -768,10 +777,13 @@ impl<'a, 'p> Ipm<'a, 'p> {
     }
 
     /// Decreases mu while the barrier problem is solved (Fiacco-McCormick).
-    fn monotone_update(&mut self) {
-        let mu_floor = (self.set.tol / 10.0).min(MU_MIN.max(self.set.tol / 10.0));
+    /// `du`, `pr`: the scaled dual and primal infeasibilities, `e0` the
+    /// optimality error, all at the current iterate.
+    fn monotone_update(&mut self, du: f64, pr: f64, e0: f64) {
+        let mu_floor = self.set.tol / 10.0;
+        let (sd, sc) = self.error_scales();
         loop {
-            let e_mu = self.optimality_error(self.mu);
+            let e_mu = (du / sd).max(pr).max(self.complementarity(self.mu) / sc);
             if e_mu > KAPPA_EPS * self.mu || self.mu <= mu_floor {
                 break;
             }
@@ -784,7 +796,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             self.filter.clear();
             if self.set.mu_strategy == MuStrategy::Adaptive
                 && e_mu <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
-                && self.optimality_error(0.0) <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
+                && e0 <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
             {
                 // Enough progress in the fixed mode: back to the free mode.
                 self.free_mode = true;
@@ -854,8 +866,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
         let aff = (sum / count as f64).max(0.0);
         let sigma = (aff / avg).powi(3).min(1.0);
-        let floor = MU_MIN.max(self.set.tol / 10.0).min(MU_MIN);
-        (sigma * avg).clamp(floor, MU_MAX)
+        (sigma * avg).clamp(MU_MIN, MU_MAX)
     }
 
     // ----- the Newton system ---------------------------------------------
