@@ -26,7 +26,7 @@ const TINY_PIVOT: f64 = 1e-13;
 /// What a tiny pivot is replaced by (with its expected sign).
 const PIVOT_REPLACEMENT: f64 = 1e-8;
 /// Target residual ratio of iterative refinement.
-const REFINE_TARGET: f64 = 1e-10;
+const REFINE_TARGET: f64 = 1e-12;
 /// Most refinement steps per solve.
 const MAX_REFINE: usize = 8;
 
