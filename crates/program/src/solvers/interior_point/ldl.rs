@@ -353,4 +353,61 @@ mod tests {
         let inertia = ldl.factorize(0.0, 1e-300, 1e-8);
         assert_eq!(inertia.negative, 2, "{inertia:?}");
     }
+
+    /// Random sparse symmetric indefinite matrices: the inertia matches the
+    /// eigenvalues and the solve matches a dense one.
+    #[test]
+    fn random_matrices_match_dense_linear_algebra() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for trial in 0..20 {
+            let (np, nd) = (30 + trial, 10 + trial / 2);
+            let n = np + nd;
+            let mut dense = nalgebra::DMatrix::<f64>::zeros(n, n);
+            let mut entries = Vec::new();
+            let mut vals = Vec::new();
+            for i in 0..n {
+                let d = if i < np { 0.5 + rand() } else { -1e-3 * rand() };
+                entries.push((i, i));
+                vals.push(d);
+                dense[(i, i)] += d;
+            }
+            for _ in 0..3 * n {
+                let (r, c) = ((rand() * n as f64) as usize, (rand() * n as f64) as usize);
+                let (r, c) = (r.max(c), r.min(c));
+                if r == c || (r >= np && c >= np) {
+                    continue;
+                }
+                let v = rand() - 0.5;
+                entries.push((r, c));
+                vals.push(v);
+                dense[(r, c)] += v;
+                dense[(c, r)] += v;
+            }
+            let primal: Vec<bool> = (0..n).map(|i| i < np).collect();
+            let (mut ldl, slots, _) = Ldl::new(n, &entries, &primal);
+            for (&s, &v) in slots.iter().zip(&vals) {
+                ldl.values[s] += v;
+            }
+            let inertia = ldl.factorize(0.0, 1e-300, 1e-8);
+            let eig = dense.clone().symmetric_eigen().eigenvalues;
+            let pos = eig.iter().filter(|&&e| e > 0.0).count();
+            assert_eq!(inertia.positive, pos, "trial {trial}");
+            let b: Vec<f64> = (0..n).map(|_| rand() - 0.5).collect();
+            let mut x = b.clone();
+            ldl.solve(&mut x);
+            let expected = dense.lu().solve(&nalgebra::DVector::from_vec(b)).unwrap();
+            for (a, e) in x.iter().zip(expected.iter()) {
+                assert!(
+                    (a - e).abs() <= 1e-8 * e.abs().max(1.0),
+                    "trial {trial}: {a} vs {e}"
+                );
+            }
+        }
+    }
 }
