@@ -1,4 +1,5 @@
-//! A Drake-like mathematical program over the system Ipopt and NLopt.
+//! A Drake-like mathematical program over the system Ipopt and NLopt, and a
+//! pure-Rust interior-point solver.
 //!
 //! The crate states nonlinear programs
 //!

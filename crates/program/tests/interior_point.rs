@@ -143,7 +143,10 @@ fn degenerate_programs() {
     let r = InteriorPointSolver::new().solve(&prog).unwrap();
     assert!(r.is_success(), "{:?}", r.failure_reason());
     let s = r.get_solution(&x);
-    assert!((s[0] - 0.75).abs() < 1e-6 && (s[1] - 0.25).abs() < 1e-6 && s[2] == 3.0, "{s}");
+    assert!(
+        (s[0] - 0.75).abs() < 1e-6 && (s[1] - 0.25).abs() < 1e-6 && s[2] == 3.0,
+        "{s}"
+    );
     assert!((r.optimal_cost() - 1.25).abs() < 1e-6);
     // The two equalities share the multiplier -2 between them.
     let y0 = r.get_dual_solution(&eq).unwrap()[0];
