@@ -194,3 +194,54 @@ fn unbounded_program_is_not_a_solution() {
             | SolutionResult::SearchDirectionTooSmall
     ));
 }
+
+/// From random starting points around the published optima (both barrier
+/// updates, 360 solves), the backend finds the published optimum at least
+/// as often as Ipopt does, and never runs into the iteration limit.
+#[test]
+fn random_starts_are_as_robust_as_ipopt() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rand = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut ipopt_ok, mut ours_ok) = (0, 0);
+    for mu in ["monotone", "adaptive"] {
+        for _round in 0..15 {
+            for mut p in conformance::all() {
+                let x0: Vec<f64> = p
+                    .x_star
+                    .iter()
+                    .map(|&xs| xs + 3.0 * (rand() - 0.5) * xs.abs().max(1.0))
+                    .collect();
+                p.prog.set_initial_guess(&p.x, &x0).unwrap();
+                let good = |r: &mott_program::MathematicalProgramResult| {
+                    r.is_success()
+                        && (r.optimal_cost() - p.f_star).abs() <= 1e-5 * p.f_star.abs().max(1.0)
+                };
+                let a = IpoptSolver::new()
+                    .with_option("mu_strategy", mu)
+                    .solve(&p.prog)
+                    .unwrap();
+                let b = InteriorPointSolver::new()
+                    .with_option("mu_strategy", mu)
+                    .solve(&p.prog)
+                    .unwrap();
+                ipopt_ok += usize::from(good(&a));
+                ours_ok += usize::from(good(&b));
+                assert_ne!(
+                    b.solution_result(),
+                    SolutionResult::IterationLimit,
+                    "{} ({mu}) from {x0:?}",
+                    p.name
+                );
+            }
+        }
+    }
+    assert!(
+        ours_ok >= ipopt_ok,
+        "{ours_ok} against Ipopt's {ipopt_ok} of 360"
+    );
+}

@@ -41,6 +41,9 @@ const KAPPA_D: f64 = 1e-5;
 const S_MAX: f64 = 100.0;
 const BOUND_RELAX: f64 = 1e-8;
 const MU_MIN: f64 = 1e-11;
+/// The adaptive mu is at most this times the average complementarity
+/// at the start (Ipopt's `mu_max_fact`), and at most `MU_MAX`.
+const MU_MAX_FACT: f64 = 1e3;
 const MU_MAX: f64 = 1e5;
 const DW_0: f64 = 1e-4;
 const DW_MIN: f64 = 1e-20;
@@ -178,8 +181,11 @@ pub(super) struct Ipm<'a, 'p> {
     zlr: Vec<f64>,
     zur: Vec<f64>,
     mu_resto: f64,
-    mu_resto_sqrt: f64,
+    /// Restoration: the proximal anchor and weight.
+    wr: Vec<f64>,
+    zeta_r: f64,
     just_restored: bool,
+    mu_max: f64,
 }
 
 fn push_into(v: f64, l: f64, u: f64, push: f64, frac: f64) -> f64 {
@@ -318,8 +324,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
             zlr: z(),
             zur: z(),
             mu_resto: 0.0,
-            mu_resto_sqrt: 0.0,
+            wr: z(),
+            zeta_r: 0.0,
             just_restored: false,
+            mu_max: MU_MAX,
             nlp,
         }
     }
@@ -466,6 +474,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 }
             }
             None => self.least_squares_multipliers(),
+        }
+        let avg = self.average_complementarity();
+        if avg > 0.0 {
+            self.mu_max = (MU_MAX_FACT * avg).min(MU_MAX);
         }
         let theta0 = self.theta(&self.c);
         self.theta_max = 1e4 * theta0.max(1.0);
@@ -866,7 +878,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
         let aff = (sum / count as f64).max(0.0);
         let sigma = (aff / avg).powi(3).min(1.0);
-        (sigma * avg).clamp(MU_MIN, MU_MAX)
+        (sigma * avg).clamp(MU_MIN, self.mu_max.max(MU_MIN))
     }
 
     // ----- the Newton system ---------------------------------------------
@@ -902,7 +914,16 @@ impl<'a, 'p> Ipm<'a, 'p> {
     }
 
     fn resto_zeta(&self) -> f64 {
-        self.mu_resto_sqrt
+        self.zeta_r
+    }
+
+    /// Adds the gradient of the restoration's proximal term to `bg`.
+    fn add_prox_gradient(&mut self) {
+        for i in 0..self.n + self.m {
+            if !self.fixed[i] {
+                self.bg[i] += self.zeta_r * self.dr[i] * self.dr[i] * (self.w[i] - self.wr[i]);
+            }
+        }
     }
 
     fn assemble(&mut self, resto: bool) {
@@ -1003,6 +1024,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         let n = self.n;
         if resto {
             self.barrier_gradient(mu, false);
+            self.add_prox_gradient();
         } else {
             self.barrier_gradient(mu, true);
             self.compute_jty(false);
@@ -1372,8 +1394,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
 
     // ----- feasibility restoration ---------------------------------------
 
-    /// Minimizes `1/2 |c(w)|^2` within the bounds (a barrier method with a
-    /// Levenberg-Marquardt proximal term centred at the current iterate)
+    /// Minimizes `1/2 |c(w)|^2` within the bounds (a barrier method with
+    /// Ipopt's proximal term `sqrt(mu)/2 |D_R (w - w_R)|^2`, anchored at the
+    /// point where the phase started, re-anchored when only that term
+    /// holds the iterate back)
     /// until the constraint violation is reduced enough for the point to
     /// be acceptable to the filter. A stationary point of the violation
     /// that is not feasible is reported as infeasible.
@@ -1387,6 +1411,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
             phi_start - GAMMA_PHI * theta_start,
         ));
         self.mu_resto = self.mu.max(max_abs(&self.c)).min(1e2);
+        self.zeta_r = self.mu.sqrt();
+        self.wr.copy_from_slice(&self.w);
         for i in 0..nw {
             self.dr[i] = (1.0 / self.w[i].abs().max(1e-300)).min(1.0);
             self.zlr[i] = if self.hl[i] {
@@ -1410,14 +1436,19 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
             // Stationarity of 1/2 |c|^2 (bg = its gradient).
             self.compute_jty(true);
+            // du: of 1/2 |c|^2 alone; du_prox: with the proximal term.
             let mut du: f64 = 0.0;
+            let mut du_prox: f64 = 0.0;
             let mut co: f64 = 0.0;
             for i in 0..nw {
                 if self.fixed[i] {
                     continue;
                 }
                 let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
-                du = du.max((gi - self.zlr[i] + self.zur[i]).abs());
+                let r = gi - self.zlr[i] + self.zur[i];
+                du = du.max(r.abs());
+                let prox = self.zeta_r * self.dr[i] * self.dr[i] * (self.w[i] - self.wr[i]);
+                du_prox = du_prox.max((r + prox).abs());
                 if self.hl[i] {
                     co = co.max(self.sl(&self.w, i) * self.zlr[i]);
                 }
@@ -1434,9 +1465,14 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 self.filter.clear();
                 break;
             }
+            if du_prox <= 0.1 * du {
+                // Held back by the proximal term only: move its anchor.
+                self.wr.copy_from_slice(&self.w);
+                du_prox = du;
+            }
             // Barrier update of the restoration problem.
             loop {
-                let mut e: f64 = du;
+                let mut e: f64 = du_prox;
                 for i in 0..nw {
                     if self.hl[i] {
                         e = e.max((self.sl(&self.w, i) * self.zlr[i] - self.mu_resto).abs());
@@ -1451,7 +1487,6 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 self.mu_resto =
                     MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
             }
-            self.mu_resto_sqrt = self.mu_resto.sqrt();
             let tau_r = TAU_MIN.max(1.0 - self.mu_resto);
             // Hessian of sum_k c_k^2 / 2 without J^T J: sum c_k H_k.
             let c_copy = std::mem::take(&mut self.c);
@@ -1481,8 +1516,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
             if !solved {
                 return Err(Status::RestorationFailed);
             }
-            // Merit: 1/2 |c|^2 + barrier; its slope along the step.
+            // Merit: 1/2 |c|^2 + proximal term + barrier; its slope.
             self.barrier_gradient(self.mu_resto, false);
+            self.add_prox_gradient();
             self.compute_jty(true);
             let mut dpsi = 0.0;
             for i in 0..nw {
@@ -1495,18 +1531,13 @@ impl<'a, 'p> Ipm<'a, 'p> {
             let psi0 = self.resto_merit(&self.c, &self.w);
             let alpha_d = self.max_dual_step_of(tau_r, &self.zlr, &self.zur);
             let mut alpha = self.max_primal_step(tau_r);
-            let prox: f64 = (0..nw)
-                .map(|i| (self.dr[i] * self.dw[i]).powi(2))
-                .sum::<f64>()
-                * 0.5
-                * self.mu_resto_sqrt;
             loop {
                 if alpha < 1e-14 {
                     return Err(Status::RestorationFailed);
                 }
                 self.set_trial(alpha);
                 if self.evaluate_trial() {
-                    let psi = self.resto_merit(&self.ct, &self.wt) + alpha * alpha * prox;
+                    let psi = self.resto_merit(&self.ct, &self.wt);
                     if psi - psi0 <= 1e-4 * alpha * dpsi + 10.0 * f64::EPSILON * psi0.abs() {
                         break;
                     }
@@ -1575,6 +1606,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
         let half: f64 = 0.5 * c.iter().map(|v| v * v).sum::<f64>();
         let mut phi = half;
         for i in 0..self.n + self.m {
+            if !self.fixed[i] {
+                phi += 0.5 * self.zeta_r * (self.dr[i] * (w[i] - self.wr[i])).powi(2);
+            }
             if self.hl[i] {
                 phi -= self.mu_resto * self.sl(w, i).ln();
             }

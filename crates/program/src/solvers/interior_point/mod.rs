@@ -34,8 +34,10 @@
 //!   order corrections are tried when the first trial increases the
 //!   violation. When the step gets too short, a **feasibility
 //!   restoration** phase minimizes `|c(x)|^2 / 2` within the bounds (a
-//!   barrier method with a Levenberg-Marquardt proximal term, on the same
-//!   KKT pattern) until the filter accepts the point; when it converges to
+//!   barrier method with Ipopt's proximal term `sqrt(mu)/2 |D_R (x -
+//!   x_R)|^2` anchored where the phase started, on the same KKT pattern:
+//!   `[W_c + Sigma + zeta D_R^2, J^T; J, -I]`) until the filter accepts
+//!   the point; when it converges to
 //!   an infeasible stationary point, the problem is reported
 //!   [`SolutionResult::InfeasibleConstraints`].
 //! - **Termination** uses Ipopt's scaled optimality error (and its
