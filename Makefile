@@ -1,9 +1,11 @@
 # The project's commands. `make demo` and `make test` do all the set-up on a
 # fresh Debian 12: they first install the Debian packages that are missing.
 
-# Debian packages the build and the tests need (the -sys crates bind the
-# system Ipopt and NLopt with bindgen, which needs libclang).
-DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc make python3 python3-pip
+# Debian packages the build and the tests need: the -sys crates bind the
+# system Ipopt and NLopt with bindgen (libclang); python3-pip fetches the
+# public robot models the kinematics tests load; chromium renders the
+# viewer in its test.
+DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc make python3 python3-pip chromium
 
 CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)

@@ -8,12 +8,14 @@
 //! - [`geometry`]: smooth convex bodies, superquadric polytopes, exact
 //!   distances, the MOTT pair query;
 //! - [`kinematics`]: URDF kinematic trees and forward kinematics;
-//! - [`trajopt`]: scenes, the trajectory problem, verification.
+//! - [`trajopt`]: scenes, the trajectory problem, verification;
+//! - [`viz`]: pictures and the offline viewer of a solve.
 
 pub use mott_geometry as geometry;
 pub use mott_kinematics as kinematics;
 pub use mott_program as program;
 pub use mott_trajopt as trajopt;
+pub use mott_viz as viz;
 
 /// Data bundled into the binary at build time (scene files, URDF models).
 pub mod bundled {

@@ -19,6 +19,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Solve a trajectory scene (MOTT, literal MOTT or minimum scaling).
+    Solve(commands::solve::Args),
+    /// Repeated solves of scenes and methods: medians beside the paper's.
+    Bench(commands::bench::Args),
     /// The static scene: MOTT queries on fixed pairs, for rho 1..9.
     Static(commands::static_scene::Args),
     /// Forward kinematics of a URDF: the world pose of every link.
@@ -30,6 +34,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Solve(args) => commands::solve::run(args),
+        Command::Bench(args) => commands::bench::run(args),
         Command::Static(args) => commands::static_scene::run(args),
         Command::Fk(args) => commands::fk::run(args),
         Command::Render(args) => commands::render::run(args),

@@ -1,8 +1,11 @@
 //! The subcommands of `mott`, one module each.
 
+pub mod bench;
 pub mod fk;
 pub mod progress;
 pub mod render;
+pub mod scenes;
+pub mod solve;
 pub mod static_scene;
 
 /// The error every subcommand returns: a message for the user.

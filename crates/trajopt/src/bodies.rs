@@ -17,6 +17,119 @@ use nalgebra::{Matrix3, Vector3};
 use num_dual::HyperDual64;
 use std::sync::Arc;
 
+/// A smoothed polytope with a curvature floor:
+/// `g~(u) = g(u) + k |u - c|^2`, `k = gamma L / R^2` (`L` the scale of
+/// `g`, `R` the polytope's radius about its interior point `c`).
+///
+/// The superquadric smoothings are flat to high order at the middle of a
+/// face (`(1 + y/ybar)^N` has no curvature there), and two flat faces in
+/// contact make the MOTT conditions singular: the contact points can slide
+/// together. The added term is non-negative (the set stays inside the
+/// smoothed one, hence inside the polytope) and gives every point of the
+/// surface a curvature of at least about `2 k / |grad g|`.
+///
+/// **Outer sets.** With `outer`, `g~` is lowered by its largest value over
+/// the polytope's vertices, `g^(u) = g~(u) - max_v g~(v)`: the zero set then
+/// passes through the outermost vertex and, `g~` being convex, contains the
+/// whole polytope. Offsets between outer sets are lower bounds of the exact
+/// polytope distance, so `phi >= 0` keeps the exact bodies apart at the
+/// knots; the price is a slightly puffier body (a few millimetres on the
+/// faces of the paper's boxes).
+#[derive(Debug, Clone)]
+pub struct BodyShape {
+    inner: SmoothPolytope,
+    center: Vector3<f64>,
+    k: f64,
+    offset: f64,
+}
+
+impl BodyShape {
+    /// `inner` with curvature floor `gamma >= 0` (0: none); with `outer`,
+    /// lowered so that the set contains the polytope (see above).
+    pub fn new(inner: SmoothPolytope, gamma: f64, outer: bool) -> Self {
+        let center = inner.polytope().interior_point().coords;
+        let r = inner
+            .polytope()
+            .vertices()
+            .iter()
+            .map(|v| (v.coords - center).norm())
+            .fold(0.0, f64::max);
+        let k = if r > 0.0 {
+            gamma * inner.scale() / (r * r)
+        } else {
+            0.0
+        };
+        let mut shape = Self {
+            inner,
+            center,
+            k,
+            offset: 0.0,
+        };
+        if outer {
+            let worst = shape
+                .inner
+                .polytope()
+                .vertices()
+                .iter()
+                .map(|v| shape.evaluate(&v.coords).0);
+            shape.offset = worst.fold(0.0, f64::max);
+        }
+        shape
+    }
+
+    /// True when the set contains the polytope.
+    pub fn is_outer(&self) -> bool {
+        self.offset > 0.0
+    }
+
+    /// The curvature-floor coefficient `k`.
+    pub fn floor(&self) -> f64 {
+        self.k
+    }
+
+    /// The smoothed polytope without the curvature floor.
+    pub fn smoothed(&self) -> &SmoothPolytope {
+        &self.inner
+    }
+
+    /// The exact polytope.
+    pub fn polytope(&self) -> &Polytope {
+        self.inner.polytope()
+    }
+}
+
+impl SmoothConvex for BodyShape {
+    fn evaluate(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        let (g, grad, hess) = self.inner.evaluate(x);
+        let d = x - self.center;
+        (
+            g + self.k * d.norm_squared() - self.offset,
+            grad + d * (2.0 * self.k),
+            hess + Matrix3::identity() * (2.0 * self.k),
+        )
+    }
+    fn interior_point(&self) -> nalgebra::Point3<f64> {
+        self.inner.interior_point()
+    }
+    fn size(&self) -> f64 {
+        self.inner.size()
+    }
+    fn support_hint(&self, n: &Vector3<f64>) -> nalgebra::Point3<f64> {
+        self.inner.support_hint(n)
+    }
+}
+
+impl GenericShape for BodyShape {
+    fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T {
+        let d = x - self.center.map(T::from);
+        self.inner.value_t(x) + T::from(self.k) * d.norm_squared() - T::from(self.offset)
+    }
+    fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T> {
+        let d = x - self.center.map(T::from);
+        self.inner.gradient_t(x) + d * T::from(2.0 * self.k)
+    }
+}
+
 /// A collision body of a trajectory problem.
 #[derive(Debug, Clone)]
 pub struct CollisionBody {
@@ -24,8 +137,8 @@ pub struct CollisionBody {
     pub name: String,
     /// The link it is attached to.
     pub link: LinkId,
-    /// Its smoothed set, in the link frame.
-    pub shape: Arc<SmoothPolytope>,
+    /// Its smoothed set (with curvature floor), in the link frame.
+    pub shape: Arc<BodyShape>,
     /// The largest distance from a point of the exact polytope to the
     /// smoothed set (m).
     pub inset: f64,
@@ -57,7 +170,7 @@ pub(crate) struct FieldAt {
     pub dd: Matrix3<f64>,
 }
 
-pub(crate) fn field_at(shape: &SmoothPolytope, field: DirectionField, u: &Vector3<f64>) -> FieldAt {
+pub(crate) fn field_at(shape: &BodyShape, field: DirectionField, u: &Vector3<f64>) -> FieldAt {
     let (g, grad, hess) = shape.evaluate(u);
     let (d, dd) = match field {
         DirectionField::Gradient => (grad, hess),
@@ -79,7 +192,7 @@ pub(crate) fn field_at(shape: &SmoothPolytope, field: DirectionField, u: &Vector
 /// `C(w) = sum_b w_b d^2 d_b / du du` (3 x 3, symmetric), by hyper-dual
 /// numbers: one evaluation of `grad g` per lower-triangle entry.
 pub(crate) fn field_contraction(
-    shape: &SmoothPolytope,
+    shape: &BodyShape,
     field: DirectionField,
     u: &Vector3<f64>,
     w: &Vector3<f64>,

@@ -64,7 +64,6 @@ struct Scratch {
     jac3: Matrix3xX<f64>,
     jz: DMatrix<f64>,
     hess_n: DMatrix<f64>,
-    grad_n: Vec<f64>,
     rows: Vec<Vector4<f64>>,
     rhs: Vec<f64>,
     who: Vec<(usize, usize)>,
@@ -76,6 +75,8 @@ pub struct KnotDcol {
     model: Arc<Model>,
     bodies: Arc<Vec<CollisionBody>>,
     nq: usize,
+    /// With elastic slacks: inputs `[q, s]`, outputs `alpha - 1 + s`.
+    elastic: bool,
     pairs: Vec<PairLayout>,
     jac_pattern: Vec<(usize, usize)>,
     hess_pattern: Vec<(usize, usize)>,
@@ -114,6 +115,18 @@ impl KnotDcol {
         bodies: Arc<Vec<CollisionBody>>,
         pairs: &[(usize, usize)],
     ) -> Self {
+        Self::with_elastic(model, bodies, pairs, false)
+    }
+
+    /// Like [`KnotDcol::new`]; with `elastic`, one slack per pair follows
+    /// `q` in the inputs and is added to the output (`alpha_p - 1 + s_p`),
+    /// for the elastic mode of the trajectory program.
+    pub fn with_elastic(
+        model: Arc<Model>,
+        bodies: Arc<Vec<CollisionBody>>,
+        pairs: &[(usize, usize)],
+        elastic: bool,
+    ) -> Self {
         let nq = model.num_variables();
         let mut layouts = Vec::new();
         let mut jac_pattern = Vec::new();
@@ -124,6 +137,9 @@ impl KnotDcol {
             q.sort_unstable();
             q.dedup();
             jac_pattern.extend(q.iter().map(|&v| (p, v)));
+            if elastic {
+                jac_pattern.push((p, nq + p));
+            }
             let hess: Vec<(usize, usize)> = q
                 .iter()
                 .flat_map(|&r| q.iter().filter(move |&&c| c <= r).map(move |&c| (r, c)))
@@ -154,7 +170,6 @@ impl KnotDcol {
             jac3: Matrix3xX::zeros(nq),
             jz: DMatrix::zeros(18, nq),
             hess_n: DMatrix::zeros(nq, nq),
-            grad_n: vec![0.0; nq],
             rows: Vec::new(),
             rhs: Vec::new(),
             who: Vec::new(),
@@ -163,6 +178,7 @@ impl KnotDcol {
             model,
             bodies,
             nq,
+            elastic,
             pairs: layouts,
             jac_pattern,
             hess_pattern: hess_entries,
@@ -333,7 +349,7 @@ fn kin(e: mott_kinematics::KinematicsError) -> EvalError {
 
 impl Evaluator for KnotDcol {
     fn num_inputs(&self) -> usize {
-        self.nq
+        self.nq + if self.elastic { self.pairs.len() } else { 0 }
     }
 
     fn num_outputs(&self) -> usize {
@@ -351,9 +367,9 @@ impl Evaluator for KnotDcol {
     fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
-        self.update(s, x)?;
+        self.update(s, &x[..self.nq])?;
         for (p, out) in y.iter_mut().enumerate() {
-            *out = self.lp(s, p)?.alpha - 1.0;
+            *out = self.lp(s, p)?.alpha - 1.0 + if self.elastic { x[self.nq + p] } else { 0.0 };
         }
         Ok(())
     }
@@ -361,7 +377,7 @@ impl Evaluator for KnotDcol {
     fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
-        self.update(s, x)?;
+        self.update(s, &x[..self.nq])?;
         let mut k = 0;
         for (p, layout) in self.pairs.iter().enumerate() {
             let lp = self.lp(s, p)?;
@@ -371,9 +387,12 @@ impl Evaluator for KnotDcol {
                 &z,
             );
             self.zeta_jacobian(s, layout, &lp.active)?;
-            for (c, &v) in layout.q.iter().enumerate() {
-                let _ = c;
+            for &v in &layout.q {
                 values[k] = (0..18).map(|r| g[r] * s.jz[(r, v)]).sum();
+                k += 1;
+            }
+            if self.elastic {
+                values[k] = 1.0;
                 k += 1;
             }
         }
@@ -383,7 +402,7 @@ impl Evaluator for KnotDcol {
     fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
-        self.update(s, x)?;
+        self.update(s, &x[..self.nq])?;
         values.fill(0.0);
         let bodies_of = |layout: &PairLayout| [layout.a, layout.b];
         for (p, layout) in self.pairs.iter().enumerate() {
@@ -426,7 +445,6 @@ impl Evaluator for KnotDcol {
                 values[slot] += lambda[p] * hq[(pos(r), pos(c))];
             }
         }
-        let _ = &s.grad_n;
         Ok(())
     }
 }

@@ -488,72 +488,10 @@ impl Evaluator for KnotMott {
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
         let nz = self.form.unknowns();
-        let field = self.form.field();
-        let full = self.form == MottForm::Full;
-        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
         let mut k = 0;
         for (p, layout) in self.pairs.iter().enumerate() {
-            let z = unknowns(
-                self.form,
-                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
-            );
-            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
-            let fa = field_at(&ba.shape, field, &z.ua);
-            let fb = field_at(&bb.shape, field, &z.ub);
-            let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
-            let nqc = layout.q.len();
-            let zc = |i: usize| nqc + i;
-            s.block_jac.fill(0.0);
-            // Direction rows (sign: full + for a and b; literal - for a, + for b).
-            let (sa, sb) = if full { (1.0, 1.0) } else { (-1.0, 1.0) };
-            map_err(
-                self.model
-                    .direction_jacobian(&s.ws, ba.link, &fa.d, &mut s.jac3),
-            )?;
-            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 0, sa);
-            map_err(
-                self.model
-                    .direction_jacobian(&s.ws, bb.link, &fb.d, &mut s.jac3),
-            )?;
-            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 3, sb);
-            let (rda, rdb) = (ra * fa.dd, rb * fb.dd);
-            for r in 0..3 {
-                for c in 0..3 {
-                    s.block_jac[(r, zc(UA + c))] = sa * rda[(r, c)];
-                    s.block_jac[(3 + r, zc(UB + c))] = sb * rdb[(r, c)];
-                }
-                if full {
-                    s.block_jac[(r, zc(A + r))] = -z.la;
-                    s.block_jac[(3 + r, zc(A + r))] = z.lb;
-                    s.block_jac[(r, zc(LA))] = -z.a[r];
-                    s.block_jac[(3 + r, zc(LB))] = z.a[r];
-                    s.block_jac[(6, zc(A + r))] = z.a[r];
-                } else {
-                    s.block_jac[(r, zc(A + r))] = 1.0;
-                    s.block_jac[(3 + r, zc(A + r))] = 1.0;
-                }
-            }
-            // Offset rows.
-            map_err(
-                self.model
-                    .point_jacobian(&s.ws, bb.link, &Point3::from(z.ub), &mut s.jac3),
-            )?;
-            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, 1.0);
-            map_err(
-                self.model
-                    .point_jacobian(&s.ws, ba.link, &Point3::from(z.ua), &mut s.jac3),
-            )?;
-            Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, -1.0);
-            for r in 0..3 {
-                for c in 0..3 {
-                    s.block_jac[(e_x + r, zc(UA + c))] = -ra[(r, c)];
-                    s.block_jac[(e_x + r, zc(UB + c))] = rb[(r, c)];
-                }
-                s.block_jac[(e_x + r, zc(A + r))] = -z.phi;
-                s.block_jac[(e_x + r, zc(PHI))] = -z.a[r];
-                s.block_jac[(e_g, zc(UA + r))] = fa.grad[r];
-                s.block_jac[(e_g + 1, zc(UB + r))] = fb.grad[r];
-            }
+            let o = self.unknowns_offset(p);
+            self.fill_jacobian_block(s, p, &x[o..o + nz])?;
             for &(r, c) in &layout.jac {
                 values[k] = s.block_jac[(r, c)];
                 k += 1;
@@ -567,101 +505,242 @@ impl Evaluator for KnotMott {
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
         let (nz, nr) = (self.form.unknowns(), self.form.rows());
-        let field = self.form.field();
-        let full = self.form == MottForm::Full;
-        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
         values.fill(0.0);
         for (p, layout) in self.pairs.iter().enumerate() {
-            let z = unknowns(
-                self.form,
-                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
-            );
             let l = &lambda[p * nr..(p + 1) * nr];
-            let v3 = |i: usize| Vector3::new(l[i], l[i + 1], l[i + 2]);
-            // World weights of the direction rows of a and b, and of the
-            // offset rows.
-            let (mu_a, mu_b) = if full {
-                (v3(0), v3(3))
-            } else {
-                (-v3(0), v3(3))
-            };
-            let mu_x = v3(e_x);
-            let (ga_w, gb_w) = (l[e_g], l[e_g + 1]);
-            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
-            let fa = field_at(&ba.shape, field, &z.ua);
-            let fb = field_at(&bb.shape, field, &z.ub);
-            let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
-            let nqc = layout.q.len();
-            let zc = |i: usize| nqc + i;
-            s.block_hess.fill(0.0);
-
-            // q-q: directions and points.
-            map_err(self.model.direction_hessian_contraction(
-                &s.ws,
-                ba.link,
-                &fa.d,
-                &mu_a,
-                &mut s.hess_n,
-            ))?;
-            Self::add_qq(s, layout);
-            map_err(self.model.direction_hessian_contraction(
-                &s.ws,
-                bb.link,
-                &fb.d,
-                &mu_b,
-                &mut s.hess_n,
-            ))?;
-            Self::add_qq(s, layout);
-            map_err(self.model.point_hessian_contraction(
-                &s.ws,
-                bb.link,
-                &Point3::from(z.ub),
-                &mu_x,
-                &mut s.hess_n,
-            ))?;
-            Self::add_qq(s, layout);
-            map_err(self.model.point_hessian_contraction(
-                &s.ws,
-                ba.link,
-                &Point3::from(z.ua),
-                &-mu_x,
-                &mut s.hess_n,
-            ))?;
-            Self::add_qq(s, layout);
-
-            // q-u: directions (through dd/du) and points (through I).
-            self.add_mixed(s, layout, ba.link, &mu_a, &fa.dd, UA);
-            self.add_mixed(s, layout, bb.link, &mu_b, &fb.dd, UB);
-            self.add_mixed(s, layout, bb.link, &mu_x, &Matrix3::identity(), UB);
-            self.add_mixed(s, layout, ba.link, &-mu_x, &Matrix3::identity(), UA);
-
-            // u-u: third derivatives of g through the direction field, and
-            // the Hessians of g.
-            let ca = field_contraction(&ba.shape, field, &z.ua, &(ra.transpose() * mu_a))
-                + fa.hess * ga_w;
-            let cb = field_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b))
-                + fb.hess * gb_w;
-            for r in 0..3 {
-                for c in 0..3 {
-                    s.block_hess[(zc(UA + r), zc(UA + c))] += ca[(r, c)];
-                    s.block_hess[(zc(UB + r), zc(UB + c))] += cb[(r, c)];
-                }
+            if l.iter().all(|&v| v == 0.0) {
+                continue;
             }
-
-            // The bilinear terms in a, phi, l.
-            for r in 0..3 {
-                s.block_hess[(zc(PHI), zc(A + r))] += -mu_x[r];
-                if full {
-                    s.block_hess[(zc(A + r), zc(A + r))] += l[6];
-                    s.block_hess[(zc(LA), zc(A + r))] += -l[r];
-                    s.block_hess[(zc(LB), zc(A + r))] += l[3 + r];
-                }
-            }
+            let o = self.unknowns_offset(p);
+            self.fill_hessian_block(s, p, &x[o..o + nz], l)?;
             for (&(r, c), &slot) in layout.hess.iter().zip(&layout.hess_slots) {
                 values[slot] += s.block_hess[(r, c)];
             }
         }
         Ok(())
+    }
+}
+
+impl KnotMott {
+    /// Fills `s.block_jac` with pair `p`'s dense Jacobian block at its
+    /// unknowns `zp` (the scratch must be updated to the knot's `q`).
+    fn fill_jacobian_block(&self, s: &mut Scratch, p: usize, zp: &[f64]) -> Result<(), EvalError> {
+        let layout = &self.pairs[p];
+        let z = unknowns(self.form, zp);
+        let field = self.form.field();
+        let full = self.form == MottForm::Full;
+        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
+        let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+        let fa = field_at(&ba.shape, field, &z.ua);
+        let fb = field_at(&bb.shape, field, &z.ub);
+        let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
+        let nqc = layout.q.len();
+        let zc = |i: usize| nqc + i;
+        s.block_jac.fill(0.0);
+        // Direction rows (sign: full + for a and b; literal - for a, + for b).
+        let (sa, sb) = if full { (1.0, 1.0) } else { (-1.0, 1.0) };
+        map_err(
+            self.model
+                .direction_jacobian(&s.ws, ba.link, &fa.d, &mut s.jac3),
+        )?;
+        Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 0, sa);
+        map_err(
+            self.model
+                .direction_jacobian(&s.ws, bb.link, &fb.d, &mut s.jac3),
+        )?;
+        Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, 3, sb);
+        let (rda, rdb) = (ra * fa.dd, rb * fb.dd);
+        for r in 0..3 {
+            for c in 0..3 {
+                s.block_jac[(r, zc(UA + c))] = sa * rda[(r, c)];
+                s.block_jac[(3 + r, zc(UB + c))] = sb * rdb[(r, c)];
+            }
+            if full {
+                s.block_jac[(r, zc(A + r))] = -z.la;
+                s.block_jac[(3 + r, zc(A + r))] = z.lb;
+                s.block_jac[(r, zc(LA))] = -z.a[r];
+                s.block_jac[(3 + r, zc(LB))] = z.a[r];
+                s.block_jac[(6, zc(A + r))] = z.a[r];
+            } else {
+                s.block_jac[(r, zc(A + r))] = 1.0;
+                s.block_jac[(3 + r, zc(A + r))] = 1.0;
+            }
+        }
+        // Offset rows.
+        map_err(
+            self.model
+                .point_jacobian(&s.ws, bb.link, &Point3::from(z.ub), &mut s.jac3),
+        )?;
+        Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, 1.0);
+        map_err(
+            self.model
+                .point_jacobian(&s.ws, ba.link, &Point3::from(z.ua), &mut s.jac3),
+        )?;
+        Self::add_q_rows(&mut s.block_jac, &s.jac3, layout, e_x, -1.0);
+        for r in 0..3 {
+            for c in 0..3 {
+                s.block_jac[(e_x + r, zc(UA + c))] = -ra[(r, c)];
+                s.block_jac[(e_x + r, zc(UB + c))] = rb[(r, c)];
+            }
+            s.block_jac[(e_x + r, zc(A + r))] = -z.phi;
+            s.block_jac[(e_x + r, zc(PHI))] = -z.a[r];
+            s.block_jac[(e_g, zc(UA + r))] = fa.grad[r];
+            s.block_jac[(e_g + 1, zc(UB + r))] = fb.grad[r];
+        }
+        Ok(())
+    }
+
+    /// Fills `s.block_hess` (lower triangle) with pair `p`'s dense Hessian
+    /// block of `l . F_p` at its unknowns `zp`.
+    fn fill_hessian_block(
+        &self,
+        s: &mut Scratch,
+        p: usize,
+        zp: &[f64],
+        l: &[f64],
+    ) -> Result<(), EvalError> {
+        let layout = &self.pairs[p];
+        let z = unknowns(self.form, zp);
+        let field = self.form.field();
+        let full = self.form == MottForm::Full;
+        let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
+        let v3 = |i: usize| Vector3::new(l[i], l[i + 1], l[i + 2]);
+        // World weights of the direction rows of a and b, and of the
+        // offset rows.
+        let (mu_a, mu_b) = if full {
+            (v3(0), v3(3))
+        } else {
+            (-v3(0), v3(3))
+        };
+        let mu_x = v3(e_x);
+        let (ga_w, gb_w) = (l[e_g], l[e_g + 1]);
+        let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+        let fa = field_at(&ba.shape, field, &z.ua);
+        let fb = field_at(&bb.shape, field, &z.ub);
+        let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
+        let nqc = layout.q.len();
+        let zc = |i: usize| nqc + i;
+        s.block_hess.fill(0.0);
+
+        // q-q: directions and points.
+        map_err(self.model.direction_hessian_contraction(
+            &s.ws,
+            ba.link,
+            &fa.d,
+            &mu_a,
+            &mut s.hess_n,
+        ))?;
+        Self::add_qq(s, layout);
+        map_err(self.model.direction_hessian_contraction(
+            &s.ws,
+            bb.link,
+            &fb.d,
+            &mu_b,
+            &mut s.hess_n,
+        ))?;
+        Self::add_qq(s, layout);
+        map_err(self.model.point_hessian_contraction(
+            &s.ws,
+            bb.link,
+            &Point3::from(z.ub),
+            &mu_x,
+            &mut s.hess_n,
+        ))?;
+        Self::add_qq(s, layout);
+        map_err(self.model.point_hessian_contraction(
+            &s.ws,
+            ba.link,
+            &Point3::from(z.ua),
+            &-mu_x,
+            &mut s.hess_n,
+        ))?;
+        Self::add_qq(s, layout);
+
+        // q-u: directions (through dd/du) and points (through I).
+        self.add_mixed(s, layout, ba.link, &mu_a, &fa.dd, UA);
+        self.add_mixed(s, layout, bb.link, &mu_b, &fb.dd, UB);
+        self.add_mixed(s, layout, bb.link, &mu_x, &Matrix3::identity(), UB);
+        self.add_mixed(s, layout, ba.link, &-mu_x, &Matrix3::identity(), UA);
+
+        // u-u: third derivatives of g through the direction field, and
+        // the Hessians of g.
+        let ca =
+            field_contraction(&ba.shape, field, &z.ua, &(ra.transpose() * mu_a)) + fa.hess * ga_w;
+        let cb =
+            field_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b)) + fb.hess * gb_w;
+        for r in 0..3 {
+            for c in 0..3 {
+                s.block_hess[(zc(UA + r), zc(UA + c))] += ca[(r, c)];
+                s.block_hess[(zc(UB + r), zc(UB + c))] += cb[(r, c)];
+            }
+        }
+
+        // The bilinear terms in a, phi, l.
+        for r in 0..3 {
+            s.block_hess[(zc(PHI), zc(A + r))] += -mu_x[r];
+            if full {
+                s.block_hess[(zc(A + r), zc(A + r))] += l[6];
+                s.block_hess[(zc(LA), zc(A + r))] += -l[r];
+                s.block_hess[(zc(LB), zc(A + r))] += l[3 + r];
+            }
+        }
+        Ok(())
+    }
+
+    /// Pair `p`'s dense blocks at `q` and its unknowns `zp`, for the
+    /// reduced (bi-level) MOTT evaluator: the Jacobian
+    /// (`rows x (nq_p + nz)`, columns: the pair's variables then its
+    /// unknowns) and, with `l`, the full symmetric Hessian of `l . F_p`.
+    /// Returns the pair's variables.
+    pub(crate) fn pair_blocks(
+        &self,
+        q: &[f64],
+        p: usize,
+        zp: &[f64],
+        l: Option<&[f64]>,
+        jac: &mut DMatrix<f64>,
+        hess: &mut DMatrix<f64>,
+    ) -> Result<&[usize], EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, q)?;
+        let layout = &self.pairs[p];
+        let cols = layout.q.len() + self.form.unknowns();
+        self.fill_jacobian_block(s, p, zp)?;
+        *jac = s
+            .block_jac
+            .view((0, 0), (self.form.rows(), cols))
+            .into_owned();
+        if let Some(l) = l {
+            self.fill_hessian_block(s, p, zp, l)?;
+            let mut h = s.block_hess.view((0, 0), (cols, cols)).into_owned();
+            for r in 0..cols {
+                for c in 0..r {
+                    h[(c, r)] = h[(r, c)];
+                }
+            }
+            *hess = h;
+        }
+        Ok(&layout.q)
+    }
+
+    /// The world poses of the two bodies of pair `p` at `q`.
+    pub(crate) fn pair_poses(
+        &self,
+        q: &[f64],
+        p: usize,
+    ) -> Result<(mott_geometry::Pose, mott_geometry::Pose), EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, q)?;
+        let layout = &self.pairs[p];
+        let pose = |b: usize| s.ws.pose(self.bodies[b].link).to_pose();
+        Ok((pose(layout.a), pose(layout.b)))
+    }
+
+    /// The bodies.
+    pub(crate) fn bodies(&self) -> &[CollisionBody] {
+        &self.bodies
     }
 }
 

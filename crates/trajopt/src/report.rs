@@ -7,7 +7,35 @@
 //! polytope (body-frame vertices and faces) and its world pose at every
 //! knot, so a reader needs no scene file, URDF or kinematics.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// JSON has no NaN: serde_json writes NaN (an offset at a fixed end knot, a
+/// dual infeasibility NLopt does not report) as `null`. These read `null`
+/// back as NaN, so that a saved report round-trips.
+mod nan {
+    use super::*;
+
+    /// An `f64` that may be `null`.
+    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    /// A list of `f64` that may contain `null`.
+    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<Option<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+
+    /// A list of lists of `f64` that may contain `null`.
+    pub fn vec2<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+        Ok(Vec::<Vec<Option<f64>>>::deserialize(d)?
+            .into_iter()
+            .map(|row| row.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+            .collect())
+    }
+}
 
 /// A world pose: translation and row-major 3x3 rotation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,6 +74,7 @@ pub struct BodyJson {
     pub poses: Vec<PoseJson>,
     /// The largest distance from a point of the polytope to its smoothed
     /// set (m): the margin the safe mode adds per body.
+    #[serde(deserialize_with = "nan::f64")]
     pub inset: f64,
 }
 
@@ -60,12 +89,15 @@ pub struct PairJson {
     pub body_b: usize,
     /// Exact signed distance of the polytopes at every knot (m; negative:
     /// penetration depth).
+    #[serde(deserialize_with = "nan::vec")]
     pub clearance: Vec<f64>,
     /// The offset `phi` the solver found at every knot (smoothed sets; for
     /// `dcol` the scaling `alpha - 1`).
+    #[serde(deserialize_with = "nan::vec")]
     pub phi: Vec<f64>,
     /// Smallest exact signed distance along each segment between knots
     /// (`knots - 1` entries).
+    #[serde(deserialize_with = "nan::vec")]
     pub segment_min: Vec<f64>,
     /// True when every segment of this pair is certified collision-free by
     /// conservative advancement (not only sampled).
@@ -78,13 +110,23 @@ pub struct IterationJson {
     /// Iteration number.
     pub iteration: usize,
     /// Objective.
+    #[serde(deserialize_with = "nan::f64")]
     pub objective: f64,
     /// Primal infeasibility.
+    #[serde(deserialize_with = "nan::f64")]
     pub primal_infeasibility: f64,
     /// Dual infeasibility.
+    #[serde(deserialize_with = "nan::f64")]
     pub dual_infeasibility: f64,
     /// Which solve of the safe-mode sequence (0 = first).
     pub round: usize,
+}
+
+impl SolveReport {
+    /// Reads a report from JSON, `null` numbers as NaN.
+    pub fn from_json(text: &str) -> Result<SolveReport, serde_json::Error> {
+        serde_json::from_str(text)
+    }
 }
 
 /// The report of one solve.
@@ -109,21 +151,26 @@ pub struct SolveReport {
     pub failure: Option<String>,
     /// Wall time of the whole solve (set-up, every safe-mode round,
     /// verification), ms.
+    #[serde(deserialize_with = "nan::f64")]
     pub solve_ms: f64,
     /// Solver iterations, summed over rounds.
     pub iterations: usize,
     /// Safe-mode rounds (1 when no repair was needed).
     pub rounds: usize,
     /// The final objective.
+    #[serde(deserialize_with = "nan::f64")]
     pub cost: f64,
     /// Smallest exact clearance over all pairs, knots and segments (m).
+    #[serde(deserialize_with = "nan::f64")]
     pub min_exact_clearance: f64,
     /// Smallest exact clearance over the knots only (m).
+    #[serde(deserialize_with = "nan::f64")]
     pub min_knot_clearance: f64,
     /// Names of the configuration coordinates (`book.x` .. `book.yaw`, URDF
     /// joint names).
     pub variables: Vec<String>,
     /// One list of values per knot, in the order of `variables`.
+    #[serde(deserialize_with = "nan::vec2")]
     pub trajectory: Vec<Vec<f64>>,
     /// Every collision body.
     pub bodies: Vec<BodyJson>,

@@ -1,0 +1,533 @@
+//! The trajectory program of a scene (paper section "Trajectory
+//! Optimization"):
+//!
+//! ```text
+//!   min  sum_t |q^t - q_goal|^2
+//!   s.t. q^0 = start, q^{T-1} = goal, lower <= q^t <= upper,
+//!        |q^{t+1}_k - q^t_k| <= step_k,
+//!        for every pair and interior knot: non-penetration
+//! ```
+//!
+//! with non-penetration stated by one of three [`Method`]s: the MOTT
+//! conditions (full-rank or literal, [`crate::mott_constraint`]) with the
+//! bound `phi >= margin` on each pair's offset variable, or the bi-level
+//! minimum scaling `alpha - 1 >= margin` ([`crate::dcol_constraint`]).
+//! Everything else is the same for the three methods, and so is the start:
+//! the straight line from start to goal; for MOTT, every pair's unknowns at
+//! every knot are initialized by the dedicated static MOTT query
+//! ([`mott_geometry::MottSolver`]) at the straight-line configuration.
+//! The end knots are fixed and checked free of collision when the scene is
+//! loaded, so they carry no collision constraint.
+//!
+//! **Elastic mode** (the default, as SNOPT's): each offset bound becomes
+//! `phi + s >= margin` with a slack `s >= 0` priced `w s` in the cost. The
+//! MOTT equations can always be satisfied (they define `phi` for any
+//! configuration, penetration included), so with the slacks the program is
+//! always feasible and Ipopt never has to give up on a locally infeasible
+//! start; an exact penalty, it has the same solutions as the hard bound
+//! whenever `w` exceeds the bound's multiplier and a feasible solution
+//! exists. A positive slack at the end is visible in the verification.
+
+use crate::bodies::CollisionBody;
+use crate::dcol_constraint::KnotDcol;
+use crate::error::TrajoptError;
+use crate::mott_constraint::{KnotMott, MottForm};
+use crate::scene::Scene;
+use mott_geometry::{MottSolver, SmoothPolytope};
+use mott_program::{Binding, MathematicalProgram, MatrixVariables, SparseMatrix, Variables};
+use std::sync::Arc;
+
+/// How non-penetration is stated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The full-rank MOTT conditions (single level).
+    Mott,
+    /// The paper's literal MOTT equations (single level, rank deficient).
+    MottLiteral,
+    /// Minimum scaling solved inside every evaluation (bi-level, DCOL-style).
+    Dcol,
+    /// The MOTT offset of the smoothed bodies solved inside every evaluation
+    /// by the dedicated solver, with exact implicit derivatives (bi-level,
+    /// smooth; beyond the paper).
+    MottBilevel,
+}
+
+impl Method {
+    /// Every method, in the order the benchmarks list them.
+    pub const ALL: [Method; 4] = [
+        Method::Mott,
+        Method::MottLiteral,
+        Method::Dcol,
+        Method::MottBilevel,
+    ];
+
+    /// The three methods of the paper's comparison.
+    pub const PAPER: [Method; 3] = [Method::Mott, Method::MottLiteral, Method::Dcol];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Mott => "mott",
+            Method::MottLiteral => "mott-literal",
+            Method::Dcol => "dcol",
+            Method::MottBilevel => "mott-bilevel",
+        }
+    }
+
+    /// The method called `name`.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    pub(crate) fn form(self) -> Option<MottForm> {
+        match self {
+            Method::Mott => Some(MottForm::Full),
+            Method::MottLiteral => Some(MottForm::Literal),
+            Method::Dcol | Method::MottBilevel => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where the margins of one knot live.
+pub(crate) enum MarginBinding {
+    /// The bounding box on the knot's MOTT unknowns (`phi >= margin`).
+    UnknownBounds(Binding),
+    /// Rows `offset (+ slack) >= margin`: the elastic rows of MOTT, or the
+    /// minimum-scaling constraint itself.
+    Rows(Binding),
+}
+
+/// The collision constraint of one interior knot.
+pub(crate) struct KnotConstraint {
+    /// The knot.
+    pub knot: usize,
+    /// The MOTT unknowns of each pair (empty for `dcol`).
+    pub z: Vec<Variables>,
+    /// The collision constraint (MOTT conditions or minimum scaling).
+    pub constraint: Binding,
+    /// The margins.
+    pub margins: MarginBinding,
+    /// The elastic slacks (empty without elastic mode).
+    pub slacks: Variables,
+    /// The bounds `0 <= s` of the slacks (elastic mode only).
+    pub slack_bounds: Option<Binding>,
+}
+
+/// A built trajectory program.
+pub(crate) struct TrajectoryProgram {
+    pub prog: MathematicalProgram,
+    /// The MOTT unknowns' boxes (empty for `dcol`).
+    pub boxes: Vec<PairBox>,
+    pub q: MatrixVariables,
+    pub knots: Vec<KnotConstraint>,
+    pub method: Method,
+}
+
+/// The smoothed collision bodies of a scene.
+/// The default curvature floor of the collision bodies
+/// ([`crate::bodies::BodyShape`]): measured on the paper's scenes, without
+/// it the flat face-to-face contacts of the bookshelf and the drone make
+/// Ipopt stall (iteration limit); with 0.1 both solve.
+pub const CURVATURE_FLOOR: f64 = 0.1;
+
+/// The smoothed collision bodies of a scene, with curvature floor `gamma`,
+/// inner or outer approximations ([`crate::bodies::BodyShape`]).
+pub fn collision_bodies(
+    scene: &Scene,
+    gamma: f64,
+    outer: bool,
+) -> Result<Vec<CollisionBody>, TrajoptError> {
+    scene
+        .bodies
+        .iter()
+        .map(|b| {
+            let err = |source| TrajoptError::Body {
+                body: b.name.clone(),
+                source,
+            };
+            let shape =
+                SmoothPolytope::new(&b.polytope, scene.rho, scene.smoothing).map_err(err)?;
+            let inset = shape.inset().map_err(err)?;
+            let shape = crate::bodies::BodyShape::new(shape, gamma, outer);
+            let inset = if outer { 0.0 } else { inset };
+            Ok(CollisionBody {
+                name: b.name.clone(),
+                link: b.link,
+                shape: Arc::new(shape),
+                inset,
+            })
+        })
+        .collect()
+}
+
+impl TrajectoryProgram {
+    /// Builds the program of `scene` with `margins[p][t]` (pair, knot) as
+    /// the lower bound of the offsets, the start `guess` (default: the
+    /// straight line), and, with `elastic = Some(w)`, slacks priced `w` (see
+    /// the module docs).
+    pub fn build(
+        scene: &Scene,
+        model: &Arc<mott_kinematics::Model>,
+        bodies: &Arc<Vec<CollisionBody>>,
+        method: Method,
+        margins: &[Vec<f64>],
+        elastic: Option<f64>,
+        guess: Option<&[Vec<f64>]>,
+    ) -> Result<Self, TrajoptError> {
+        let (t_len, nq) = (scene.knots, scene.num_variables());
+        let mut prog = MathematicalProgram::new();
+        let q = prog.new_continuous_variables_matrix(t_len, nq, "q");
+        let all = q.as_vector().clone();
+
+        // Cost: sum_t |q^t - goal|^2 = 0.5 x^T (2 I) x - 2 goal^T x + const.
+        let n = all.len();
+        let diag: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 2.0)).collect();
+        let b: Vec<f64> = (0..n).map(|i| -2.0 * scene.goal[i % nq]).collect();
+        let c = t_len as f64 * scene.goal.iter().map(|g| g * g).sum::<f64>();
+        let cost =
+            prog.add_quadratic_cost(&SparseMatrix::from_triplets(n, n, &diag)?, &b, c, &all)?;
+        prog.set_description(&cost, "distance to the goal")?;
+
+        // Endpoints and limits.
+        let start = prog.add_bounding_box_constraint(&scene.start, &scene.start, &q.row(0))?;
+        prog.set_description(&start, "start")?;
+        let goal = prog.add_bounding_box_constraint(&scene.goal, &scene.goal, &q.row(t_len - 1))?;
+        prog.set_description(&goal, "goal")?;
+        if t_len > 2 {
+            let interior: Variables = (1..t_len - 1)
+                .flat_map(|t| q.row(t).as_slice().to_vec())
+                .collect();
+            let lower: Vec<f64> = (1..t_len - 1)
+                .flat_map(|_| scene.lower.iter().copied())
+                .collect();
+            let upper: Vec<f64> = (1..t_len - 1)
+                .flat_map(|_| scene.upper.iter().copied())
+                .collect();
+            let limits = prog.add_bounding_box_constraint(&lower, &upper, &interior)?;
+            prog.set_description(&limits, "joint limits")?;
+        }
+
+        // Velocity limits: q^{t+1} - q^t in [-step, step].
+        let rows = (t_len - 1) * nq;
+        let mut trip = Vec::with_capacity(2 * rows);
+        for t in 0..t_len - 1 {
+            for k in 0..nq {
+                let r = t * nq + k;
+                trip.push((r, t * nq + k, -1.0));
+                trip.push((r, (t + 1) * nq + k, 1.0));
+            }
+        }
+        let steps: Vec<f64> = (0..rows).map(|r| scene.step_limits[r % nq]).collect();
+        let neg: Vec<f64> = steps.iter().map(|s| -s).collect();
+        let vel = prog.add_linear_constraint(
+            &SparseMatrix::from_triplets(rows, n, &trip)?,
+            &neg,
+            &steps,
+            &all,
+        )?;
+        prog.set_description(&vel, "velocity limits")?;
+
+        // Collision constraints at the interior knots.
+        let guess = match guess {
+            Some(g) => g.to_vec(),
+            None => scene.straight_line(),
+        };
+        let boxes = method
+            .form()
+            .map(|f| pair_boxes(scene, bodies, f))
+            .unwrap_or_default();
+        let mut knots = Vec::new();
+        let pair_names = scene.pair_names();
+        for t in 1..t_len.saturating_sub(1) {
+            let margin_t: Vec<f64> = (0..scene.pairs.len()).map(|p| margins[p][t]).collect();
+            let qt = q.row(t);
+            let (slacks, slack_bounds) = match elastic {
+                Some(w) => {
+                    let s =
+                        prog.new_continuous_variables(scene.pairs.len(), &format!("t{t}.slack"));
+                    let cost = prog.add_linear_cost(&vec![w; s.len()], 0.0, &s)?;
+                    prog.set_description(&cost, format!("elastic penalty at knot {t}"))?;
+                    let b = prog.add_bounding_box_constraint(0.0, f64::INFINITY, &s)?;
+                    prog.set_description(&b, format!("slacks >= 0 at knot {t}"))?;
+                    (s, Some(b))
+                }
+                None => (Variables::default(), None),
+            };
+            match method.form() {
+                Some(form) => {
+                    let nz = form.unknowns();
+                    let z: Vec<Variables> = pair_names
+                        .iter()
+                        .map(|name| prog.new_continuous_variables(nz, &format!("t{t}.{name}")))
+                        .collect();
+                    let inputs = Variables::concat(
+                        &std::iter::once(&qt).chain(z.iter()).collect::<Vec<_>>(),
+                    );
+                    let ev = KnotMott::new(model.clone(), bodies.clone(), &scene.pairs, form);
+                    let constraint = prog.add_constraint(ev, 0.0, 0.0, &inputs)?;
+                    prog.set_description(&constraint, format!("MOTT conditions at knot {t}"))?;
+                    let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
+                    let hard = elastic.is_none();
+                    let (lo, hi) = z_bounds(form, &boxes, &margin_t, hard);
+                    let zbox = prog.add_bounding_box_constraint(&lo, &hi, &zs)?;
+                    prog.set_description(&zbox, format!("MOTT unknown bounds at knot {t}"))?;
+                    let margins = if hard {
+                        MarginBinding::UnknownBounds(zbox)
+                    } else {
+                        // phi_p + s_p >= margin_p.
+                        let np = z.len();
+                        let phis: Variables = z.iter().map(|zp| zp[MottForm::PHI]).collect();
+                        let trip: Vec<(usize, usize, f64)> = (0..np)
+                            .flat_map(|p| [(p, p, 1.0), (p, np + p, 1.0)])
+                            .collect();
+                        let a = SparseMatrix::from_triplets(np, 2 * np, &trip)?;
+                        let rows = prog.add_linear_constraint(
+                            &a,
+                            &margin_t,
+                            f64::INFINITY,
+                            &Variables::concat(&[&phis, &slacks]),
+                        )?;
+                        prog.set_description(&rows, format!("phi + slack >= margin at knot {t}"))?;
+                        MarginBinding::Rows(rows)
+                    };
+                    let phi0 = initialize_mott(scene, bodies, form, &guess[t], &z, &mut prog)?;
+                    initialize_slacks(&mut prog, &slacks, &phi0, &margin_t)?;
+                    knots.push(KnotConstraint {
+                        knot: t,
+                        z,
+                        constraint,
+                        margins,
+                        slacks,
+                        slack_bounds,
+                    });
+                }
+                None => {
+                    let elastic_on = elastic.is_some();
+                    let (ev, what): (Arc<dyn mott_program::Evaluator>, &str) =
+                        if method == Method::Dcol {
+                            (
+                                Arc::new(KnotDcol::with_elastic(
+                                    model.clone(),
+                                    bodies.clone(),
+                                    &scene.pairs,
+                                    elastic_on,
+                                )),
+                                "minimum scaling",
+                            )
+                        } else {
+                            (
+                                Arc::new(crate::reduced_constraint::KnotMottReduced::new(
+                                    model.clone(),
+                                    bodies.clone(),
+                                    &scene.pairs,
+                                    elastic_on,
+                                )),
+                                "MOTT offset",
+                            )
+                        };
+                    if !slacks.is_empty() {
+                        let mut y = vec![0.0; scene.pairs.len()];
+                        let mut x = guess[t].clone();
+                        x.extend(std::iter::repeat_n(0.0, slacks.len()));
+                        ev.eval(&x, &mut y).map_err(|e| TrajoptError::Evaluation {
+                            context: format!("initial {what} at knot {t}"),
+                            message: e.to_string(),
+                        })?;
+                        initialize_slacks(&mut prog, &slacks, &y, &margin_t)?;
+                    }
+                    let inputs = Variables::concat(&[&qt, &slacks]);
+                    let c = prog.add_constraint_shared(ev, &margin_t, f64::INFINITY, &inputs)?;
+                    prog.set_description(&c, format!("{what} at knot {t}"))?;
+                    knots.push(KnotConstraint {
+                        knot: t,
+                        z: Vec::new(),
+                        constraint: c,
+                        margins: MarginBinding::Rows(c),
+                        slacks,
+                        slack_bounds,
+                    });
+                }
+            }
+        }
+        for (t, qt) in guess.iter().enumerate() {
+            prog.set_initial_guess(&q.row(t), qt)?;
+        }
+        Ok(Self {
+            prog,
+            boxes,
+            q,
+            knots,
+            method,
+        })
+    }
+
+    /// Makes the elastic rows hard (slacks fixed at 0) or elastic again.
+    pub fn set_hard(&mut self, hard: bool) -> Result<(), TrajoptError> {
+        for k in &self.knots {
+            if let Some(b) = &k.slack_bounds {
+                let upper = if hard { 0.0 } else { f64::INFINITY };
+                self.prog.update_constraint_bounds(b, 0.0, upper)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets new margins (pair, knot) on the offsets.
+    pub fn set_margins(&mut self, margins: &[Vec<f64>]) -> Result<(), TrajoptError> {
+        for k in &self.knots {
+            let m: Vec<f64> = (0..margins.len()).map(|p| margins[p][k.knot]).collect();
+            match (&k.margins, self.method.form()) {
+                (MarginBinding::UnknownBounds(b), Some(form)) => {
+                    let (lo, hi) = z_bounds(form, &self.boxes, &m, true);
+                    self.prog.update_constraint_bounds(b, &lo, &hi)?;
+                }
+                (MarginBinding::Rows(b), _) | (MarginBinding::UnknownBounds(b), None) => {
+                    self.prog.update_constraint_bounds(b, &m, f64::INFINITY)?
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The box every pair's MOTT unknowns live in, whatever the configuration:
+/// each contact point inside its polytope's bounding box (the smoothed set
+/// is inside the polytope), `|a_k| <= 1`, `0 <= l <= L_MAX`, and
+/// `phi >= -2 (r_a + r_b)` (no penetration is deeper; this also excludes
+/// the spurious maximum-offset solution of separated bodies). None of these
+/// changes the solutions; they keep the interior-point steps of the MOTT
+/// unknowns physical (fraction to the boundary), which the straight-line
+/// starts of the scenes need.
+#[derive(Debug, Clone)]
+pub(crate) struct PairBox {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+/// The largest `l = |grad g|` the bounds allow (the normalized `g` of the
+/// smoothed polytopes has `|grad g|` of order one on the surface).
+const L_MAX: f64 = 1e3;
+
+pub(crate) fn pair_boxes(scene: &Scene, bodies: &[CollisionBody], form: MottForm) -> Vec<PairBox> {
+    let bbox = |b: usize| {
+        let v = bodies[b].polytope().vertices();
+        let mut lo = nalgebra::Vector3::repeat(f64::INFINITY);
+        let mut hi = nalgebra::Vector3::repeat(f64::NEG_INFINITY);
+        for p in v {
+            lo = lo.inf(&p.coords);
+            hi = hi.sup(&p.coords);
+        }
+        let pad = 0.05 * (hi - lo).amax();
+        (
+            lo.add_scalar(-pad),
+            hi.add_scalar(pad),
+            (hi - lo).norm() / 2.0,
+        )
+    };
+    scene
+        .pairs
+        .iter()
+        .map(|&(a, b)| {
+            let (alo, ahi, ra) = bbox(a);
+            let (blo, bhi, rb) = bbox(b);
+            let nz = form.unknowns();
+            let mut lo = vec![f64::NEG_INFINITY; nz];
+            let mut hi = vec![f64::INFINITY; nz];
+            for k in 0..3 {
+                (lo[k], hi[k]) = (alo[k], ahi[k]);
+                (lo[3 + k], hi[3 + k]) = (blo[k], bhi[k]);
+                (lo[6 + k], hi[6 + k]) = (-1.0, 1.0);
+            }
+            lo[MottForm::PHI] = -2.0 * (ra + rb);
+            if form == MottForm::Full {
+                (lo[10], hi[10]) = (0.0, L_MAX);
+                (lo[11], hi[11]) = (0.0, L_MAX);
+            }
+            PairBox { lo, hi }
+        })
+        .collect()
+}
+
+/// Bounds of the MOTT unknowns of one knot: the pair boxes, and
+/// `phi >= margin` when the bound is `hard` (not elastic).
+fn z_bounds(
+    form: MottForm,
+    boxes: &[PairBox],
+    margins: &[f64],
+    hard: bool,
+) -> (Vec<f64>, Vec<f64>) {
+    let nz = form.unknowns();
+    let mut lo = Vec::with_capacity(nz * margins.len());
+    let mut hi = Vec::with_capacity(nz * margins.len());
+    for (b, &m) in boxes.iter().zip(margins) {
+        lo.extend_from_slice(&b.lo);
+        hi.extend_from_slice(&b.hi);
+        if hard {
+            let k = lo.len() - nz + MottForm::PHI;
+            lo[k] = lo[k].max(m);
+        }
+    }
+    (lo, hi)
+}
+
+/// Elastic slacks that make the start feasible: `s = max(0, margin -
+/// offset) + 1e-3`, strictly inside `s >= 0`.
+fn initialize_slacks(
+    prog: &mut MathematicalProgram,
+    slacks: &Variables,
+    offsets: &[f64],
+    margins: &[f64],
+) -> Result<(), TrajoptError> {
+    if slacks.is_empty() {
+        return Ok(());
+    }
+    let s: Vec<f64> = offsets
+        .iter()
+        .zip(margins)
+        .map(|(o, m)| (m - o).max(0.0) + 1e-3)
+        .collect();
+    prog.set_initial_guess(slacks, &s)?;
+    Ok(())
+}
+
+/// The static MOTT query at configuration `q` for every pair, as the
+/// initial guess of that knot's unknowns; returns the offsets `phi`.
+fn initialize_mott(
+    scene: &Scene,
+    bodies: &[CollisionBody],
+    form: MottForm,
+    q: &[f64],
+    z: &[Variables],
+    prog: &mut MathematicalProgram,
+) -> Result<Vec<f64>, TrajoptError> {
+    let poses = scene.body_poses(q)?;
+    let solver = MottSolver::default();
+    let mut phi = Vec::with_capacity(z.len());
+    for (p, &(a, b)) in scene.pairs.iter().enumerate() {
+        let s = solver
+            .solve(
+                bodies[a].shape.as_ref(),
+                &poses[a],
+                bodies[b].shape.as_ref(),
+                &poses[b],
+                None,
+            )
+            .map_err(|e| TrajoptError::Evaluation {
+                context: format!(
+                    "initial MOTT query of `{}`",
+                    scene.pair_name(p).unwrap_or_default()
+                ),
+                message: e.to_string(),
+            })?;
+        let v = s.unknowns.to_vector();
+        prog.set_initial_guess(&z[p], &v.as_slice()[..form.unknowns()])?;
+        phi.push(s.phi);
+    }
+    Ok(phi)
+}

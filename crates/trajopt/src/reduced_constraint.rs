@@ -1,0 +1,260 @@
+//! The MOTT conditions as a differentiable distance query (bi-level, smooth):
+//! for every pair at one knot, `phi(q)` is found by the dedicated MOTT solver
+//! ([`mott_geometry::MottSolver`], warm-started from the previous
+//! evaluation), and its derivatives follow from the implicit function
+//! theorem on the full-rank conditions `F(q, z) = 0`:
+//!
+//! ```text
+//!   nu = -J_z^{-T} e_phi
+//!   d phi / dq   = nu^T J_q
+//!   d2 phi / dq2 = Z^T (d2 (nu . F)) Z,    Z = [I; -J_z^{-1} J_q]
+//! ```
+//!
+//! with `J_q`, `J_z` and the Hessian of `nu . F` from the single-level
+//! evaluator ([`crate::mott_constraint::KnotMott`]). Unlike the
+//! minimum-scaling baseline ([`crate::dcol_constraint`]), `phi` is a smooth
+//! (C2) function of the configuration, because the bodies are smooth. The
+//! outer program has only the configurations (and slacks) as unknowns.
+
+use crate::bodies::CollisionBody;
+use crate::mott_constraint::{KnotMott, MottForm};
+use mott_geometry::{MottSolution, MottSolver};
+use mott_kinematics::Model;
+use mott_program::{EvalError, Evaluator};
+use nalgebra::{DMatrix, DVector};
+use std::sync::{Arc, Mutex};
+
+struct Cache {
+    q: Vec<f64>,
+    fresh: bool,
+    solutions: Vec<Option<MottSolution>>,
+}
+
+/// The smooth MOTT offsets `phi_p(q)` of some pairs at one knot. See the
+/// module docs.
+pub struct KnotMottReduced {
+    mott: KnotMott,
+    pairs: Vec<(usize, usize)>,
+    nq: usize,
+    elastic: bool,
+    jac_pattern: Vec<(usize, usize)>,
+    hess_pattern: Vec<(usize, usize)>,
+    /// For each pair, its variables and, for each lower entry of its
+    /// `q x q` block, the slot in `hess_pattern`.
+    hess_slots: Vec<Vec<(usize, usize, usize)>>,
+    solver: MottSolver,
+    cache: Mutex<Cache>,
+}
+
+impl KnotMottReduced {
+    /// The evaluator for `pairs`; with `elastic`, one slack per pair follows
+    /// `q` in the inputs and is added to the output.
+    pub fn new(
+        model: Arc<Model>,
+        bodies: Arc<Vec<CollisionBody>>,
+        pairs: &[(usize, usize)],
+        elastic: bool,
+    ) -> Self {
+        let nq = model.num_variables();
+        let mut jac_pattern = Vec::new();
+        let mut entries: Vec<Vec<(usize, usize)>> = Vec::new();
+        for (p, &(a, b)) in pairs.iter().enumerate() {
+            let mut q = model.chain_variables(bodies[a].link);
+            q.extend(model.chain_variables(bodies[b].link));
+            q.sort_unstable();
+            q.dedup();
+            jac_pattern.extend(q.iter().map(|&v| (p, v)));
+            if elastic {
+                jac_pattern.push((p, nq + p));
+            }
+            entries.push(
+                q.iter()
+                    .flat_map(|&r| q.iter().filter(move |&&c| c <= r).map(move |&c| (r, c)))
+                    .collect(),
+            );
+        }
+        let mut hess_pattern: Vec<(usize, usize)> = entries.iter().flatten().copied().collect();
+        hess_pattern.sort_unstable();
+        hess_pattern.dedup();
+        let hess_slots = entries
+            .iter()
+            .map(|e| {
+                e.iter()
+                    .map(|&(r, c)| {
+                        (
+                            r,
+                            c,
+                            hess_pattern.binary_search(&(r, c)).expect("in pattern"),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let mott = KnotMott::new(model, bodies, pairs, MottForm::Full);
+        Self {
+            mott,
+            pairs: pairs.to_vec(),
+            nq,
+            elastic,
+            jac_pattern,
+            hess_pattern,
+            hess_slots,
+            solver: MottSolver::default(),
+            cache: Mutex::new(Cache {
+                q: vec![f64::NAN; nq],
+                fresh: false,
+                solutions: vec![None; pairs.len()],
+            }),
+        }
+    }
+
+    /// Solves every pair's MOTT conditions at `q` (warm-started), unless
+    /// cached; returns the unknowns of every pair.
+    fn solve(&self, q: &[f64]) -> Result<Vec<mott_geometry::mott::FullUnknowns>, EvalError> {
+        let mut c = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+        if !(c.fresh && c.q.as_slice() == q) {
+            c.fresh = false;
+            for p in 0..self.pairs.len() {
+                let (pa, pb) = self.mott.pair_poses(q, p)?;
+                let (a, b) = self.pairs[p];
+                let bodies = self.mott.bodies();
+                let warm = c.solutions[p];
+                let s = self
+                    .solver
+                    .solve(
+                        bodies[a].shape.as_ref(),
+                        &pa,
+                        bodies[b].shape.as_ref(),
+                        &pb,
+                        warm.as_ref(),
+                    )
+                    .map_err(|e| {
+                        EvalError::new(format!(
+                            "MOTT query of `{}`-`{}`: {e}",
+                            bodies[a].name, bodies[b].name
+                        ))
+                    })?;
+                c.solutions[p] = Some(s);
+            }
+            c.q.copy_from_slice(q);
+            c.fresh = true;
+        }
+        Ok(c.solutions
+            .iter()
+            .map(|s| s.expect("solved").unknowns)
+            .collect())
+    }
+
+    /// `phi_p`'s gradient over the pair's variables, `nu`, and the blocks.
+    fn first_order(
+        &self,
+        q: &[f64],
+        p: usize,
+        z: &mott_geometry::mott::FullUnknowns,
+    ) -> Result<(Vec<usize>, DVector<f64>, DVector<f64>, DMatrix<f64>), EvalError> {
+        let zp = z.to_vector();
+        let (mut jac, mut hess) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+        let vars = self
+            .mott
+            .pair_blocks(q, p, zp.as_slice(), None, &mut jac, &mut hess)?
+            .to_vec();
+        let nqc = vars.len();
+        let jq = jac.columns(0, nqc).into_owned();
+        let jz = jac.columns(nqc, 12).into_owned();
+        let lu = jz.clone().lu();
+        let mut e = DVector::zeros(12);
+        e[MottForm::PHI] = 1.0;
+        let lambda = jz
+            .transpose()
+            .lu()
+            .solve(&e)
+            .ok_or_else(|| EvalError::new("singular MOTT conditions (flat contact?)"))?;
+        let nu = -lambda;
+        let grad = jq.transpose() * &nu;
+        // dz/dq = -J_z^{-1} J_q
+        let dz = -lu
+            .solve(&jq)
+            .ok_or_else(|| EvalError::new("singular MOTT conditions"))?;
+        Ok((vars, grad, nu, dz))
+    }
+}
+
+impl Evaluator for KnotMottReduced {
+    fn num_inputs(&self) -> usize {
+        self.nq + if self.elastic { self.pairs.len() } else { 0 }
+    }
+
+    fn num_outputs(&self) -> usize {
+        self.pairs.len()
+    }
+
+    fn jacobian_sparsity(&self) -> Vec<(usize, usize)> {
+        self.jac_pattern.clone()
+    }
+
+    fn hessian_sparsity(&self) -> Option<Vec<(usize, usize)>> {
+        Some(self.hess_pattern.clone())
+    }
+
+    fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        let q = &x[..self.nq];
+        let zs = self.solve(q)?;
+        for (p, z) in zs.iter().enumerate() {
+            y[p] = z.phi + if self.elastic { x[self.nq + p] } else { 0.0 };
+        }
+        Ok(())
+    }
+
+    fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let q = &x[..self.nq];
+        let zs = self.solve(q)?;
+        let mut k = 0;
+        for (p, z) in zs.iter().enumerate() {
+            let (_, grad, _, _) = self.first_order(q, p, z)?;
+            for g in grad.iter() {
+                values[k] = *g;
+                k += 1;
+            }
+            if self.elastic {
+                values[k] = 1.0;
+                k += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let q = &x[..self.nq];
+        let zs = self.solve(q)?;
+        values.fill(0.0);
+        let nr = MottForm::Full.rows();
+        for (p, z) in zs.iter().enumerate() {
+            if lambda[p] == 0.0 {
+                continue;
+            }
+            let (vars, _, nu, dz) = self.first_order(q, p, z)?;
+            let nqc = vars.len();
+            // Hessian of (lambda_p nu) . F over (q_p, z_p).
+            let mut l = vec![0.0; nr];
+            for (r, lr) in l.iter_mut().enumerate() {
+                *lr = lambda[p] * nu[r];
+            }
+            let zp = z.to_vector();
+            let (mut jac, mut h) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+            self.mott
+                .pair_blocks(q, p, zp.as_slice(), Some(&l), &mut jac, &mut h)?;
+            // Z = [I; dz]
+            let mut zmat = DMatrix::zeros(nqc + 12, nqc);
+            for i in 0..nqc {
+                zmat[(i, i)] = 1.0;
+            }
+            zmat.rows_mut(nqc, 12).copy_from(&dz);
+            let red = zmat.transpose() * h * &zmat;
+            let pos = |v: usize| vars.binary_search(&v).expect("pair variable");
+            for &(r, c, slot) in &self.hess_slots[p] {
+                values[slot] += red[(pos(r), pos(c))];
+            }
+        }
+        Ok(())
+    }
+}

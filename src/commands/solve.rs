@@ -1,0 +1,181 @@
+//! `mott solve`: one trajectory solve of a scene.
+//!
+//! ```text
+//! mott solve SCENE [--method mott|mott-literal|dcol] [--rho N] [--smoothing paper|one-sided]
+//!                  [--safe | --unsafe] [--knots N] [--json] [--out DIR] [--quiet]
+//! ```
+//!
+//! `SCENE` is a scene file or a bundled scene name. The safe mode is on
+//! unless `--unsafe` is given (see `mott_trajopt::solve`). Without
+//! `--json` a summary is printed; with it, the report (schema in
+//! `docs/cli.md`). `--out DIR` writes `result.json`, `filmstrip.png`,
+//! `convergence.png` and `viewer.html`. The exit status is 0 only when the
+//! solve succeeded (in safe mode: exact clearance certified non-negative).
+
+use super::CmdResult;
+use super::progress::Progress;
+use mott_geometry::Smoothing;
+use mott_trajopt::{Method, ProgressEvent, SolveOptions, SolveReport, solve};
+use std::path::PathBuf;
+
+/// Arguments of `mott solve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A scene file, or a bundled scene name (freebody, bookshelf, drone,
+    /// dual_arm).
+    pub scene: String,
+    #[command(flatten)]
+    pub common: SolveArgs,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write result.json and the pictures into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The options shared by `solve` and `bench`.
+#[derive(clap::Args, Clone)]
+pub struct SolveArgs {
+    /// How non-penetration is stated.
+    #[arg(long, default_value = "mott", value_parser = ["mott", "mott-literal", "dcol", "mott-bilevel"])]
+    pub method: String,
+    /// The superquadric exponent parameter (default: the scene's).
+    #[arg(long)]
+    pub rho: Option<u32>,
+    /// The smoothing of the polytopes (default: the scene's).
+    #[arg(long, value_parser = ["paper", "one-sided"])]
+    pub smoothing: Option<String>,
+    /// Safe mode: guarantee exact clearance at and between knots (the
+    /// default).
+    #[arg(long, conflicts_with = "unsafe_mode")]
+    pub safe: bool,
+    /// Turn the safe mode off: only the smoothed sets are kept apart.
+    #[arg(long = "unsafe")]
+    pub unsafe_mode: bool,
+    /// Number of knots (default: the scene's).
+    #[arg(long)]
+    pub knots: Option<usize>,
+}
+
+impl SolveArgs {
+    /// The scene with the overrides applied, and the solve options.
+    pub fn prepare(
+        &self,
+        scene: &str,
+    ) -> Result<(mott_trajopt::scene::Scene, SolveOptions), Box<dyn std::error::Error>> {
+        let mut scene = super::scenes::load(scene)?;
+        if let Some(rho) = self.rho {
+            scene = scene.with_rho(rho)?;
+        }
+        if let Some(knots) = self.knots {
+            scene = scene.with_knots(knots)?;
+        }
+        if let Some(s) = &self.smoothing {
+            scene = scene.with_smoothing(if s == "paper" {
+                Smoothing::Paper
+            } else {
+                Smoothing::OneSided
+            });
+        }
+        let method = Method::from_name(&self.method)
+            .ok_or_else(|| format!("unknown method `{}`", self.method))?;
+        let options = SolveOptions {
+            method,
+            safe: !self.unsafe_mode,
+            ..SolveOptions::default()
+        };
+        Ok((scene, options))
+    }
+}
+
+/// Solves with a live progress line.
+pub fn solve_with_progress(
+    scene: &mott_trajopt::scene::Scene,
+    options: &SolveOptions,
+    progress: &Progress,
+) -> Result<mott_trajopt::SolveOutcome, Box<dyn std::error::Error>> {
+    progress.set_label(&scene.name);
+    let outcome = solve(scene, options, &mut |e| {
+        if let ProgressEvent::Iteration {
+            round,
+            iteration,
+            objective,
+            primal_infeasibility,
+            elapsed,
+        } = *e
+        {
+            progress.on_iteration(round, iteration, objective, primal_infeasibility, elapsed);
+        }
+    })?;
+    progress.finish();
+    Ok(outcome)
+}
+
+/// A few lines for people.
+pub fn summary(r: &SolveReport) -> String {
+    let mut s = format!(
+        "{}  method {}  rho {}  smoothing {}  safe {}\n  {}  {:.1} ms  {} iterations  {} round(s)  cost {:.6}\n  min exact clearance {:.4} m (knots {:.4} m)",
+        r.scene,
+        r.method,
+        r.rho,
+        r.smoothing,
+        if r.safe { "on" } else { "off" },
+        if r.success {
+            "solved".to_string()
+        } else {
+            format!("FAILED ({})", r.status)
+        },
+        r.solve_ms,
+        r.iterations,
+        r.rounds,
+        r.cost,
+        r.min_exact_clearance,
+        r.min_knot_clearance
+    );
+    if let Some(f) = &r.failure {
+        s.push_str(&format!("\n  {f}"));
+    }
+    s
+}
+
+/// Runs `mott solve`.
+pub fn run(args: Args) -> CmdResult {
+    let (scene, options) = args.common.prepare(&args.scene)?;
+    let progress = Progress::new(args.quiet || args.json);
+    let outcome = solve_with_progress(&scene, &options, &progress)?;
+    let report = &outcome.report;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(report)?);
+    } else {
+        println!("{}", summary(report));
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(
+            dir.join("result.json"),
+            serde_json::to_string_pretty(report)?,
+        )?;
+        let written = mott_viz::write_all(report, dir, &mott_viz::RenderOptions::default())?;
+        if !args.json {
+            println!(
+                "  wrote {}/result.json and {}",
+                dir.display(),
+                written
+                    .paths()
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+    if report.success {
+        Ok(())
+    } else {
+        Err(format!("{} was not solved", report.scene).into())
+    }
+}
