@@ -161,7 +161,11 @@ pub fn check_derivatives(
                 xp[c] = x[c] - h;
                 let gm = grad(&xp)?;
                 xp[c] = x[c];
-                Ok(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * h)).collect())
+                Ok(gp
+                    .iter()
+                    .zip(&gm)
+                    .map(|(a, b)| (a - b) / (2.0 * h))
+                    .collect())
             };
             let (d1, d2) = (central(h)?, central(0.5 * h)?);
             for r in 0..n {

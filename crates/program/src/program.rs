@@ -546,7 +546,9 @@ impl MathematicalProgram {
     ) -> Result<(), ProgramError> {
         self.check_binding(binding)?;
         if binding.kind != BindingKind::Constraint {
-            return Err(ProgramError::UnknownBinding { index: binding.index });
+            return Err(ProgramError::UnknownBinding {
+                index: binding.index,
+            });
         }
         let c = &self.constraints[binding.index];
         let (lower, upper) = bounds(&c.name, &lb, &ub, c.rows())?;
