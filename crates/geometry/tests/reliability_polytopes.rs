@@ -164,7 +164,8 @@ fn zero_and_duplicated_rows_name_their_indices() {
 #[test]
 fn non_finite_and_mismatched_input_name_the_entry() {
     let e = axes();
-    let cases: [(Vec<Vector3<f64>>, Vec<f64>, &str); 5] = [
+    type Case = (Vec<Vector3<f64>>, Vec<f64>, &'static str);
+    let cases: [Case; 5] = [
         (
             e.clone(),
             vec![1.0, 1.0, f64::NAN, 1.0, 1.0, 1.0],
