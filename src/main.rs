@@ -29,6 +29,8 @@ enum Command {
     Fk(commands::fk::Args),
     /// Draw a saved result: filmstrip.png, convergence.png, viewer.html.
     Render(commands::render::Args),
+    /// Seeded variants of the drone and dual-arm scenes: success rate, clearance, times.
+    Sweep(commands::sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Command::Static(args) => commands::static_scene::run(args),
         Command::Fk(args) => commands::fk::run(args),
         Command::Render(args) => commands::render::run(args),
+        Command::Sweep(args) => commands::sweep::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

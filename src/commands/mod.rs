@@ -7,6 +7,7 @@ pub mod render;
 pub mod scenes;
 pub mod solve;
 pub mod static_scene;
+pub mod sweep;
 
 /// The error every subcommand returns: a message for the user.
 pub type CmdResult = Result<(), Box<dyn std::error::Error>>;

@@ -15,7 +15,7 @@
 use super::CmdResult;
 use super::progress::Progress;
 use mott_geometry::Smoothing;
-use mott_trajopt::{Method, ProgressEvent, SolveOptions, SolveReport, solve};
+use mott_trajopt::{Backend, Method, ProgressEvent, SolveOptions, SolveReport, Stage, solve};
 use std::path::PathBuf;
 
 /// Arguments of `mott solve`.
@@ -59,6 +59,58 @@ pub struct SolveArgs {
     /// Number of knots (default: the scene's).
     #[arg(long)]
     pub knots: Option<usize>,
+    /// The NLP solver.
+    #[arg(long, default_value = "interior-point", value_parser = ["interior-point", "ipopt"])]
+    pub backend: String,
+    /// Price of a unit of violated offset in the first round (elastic mode);
+    /// 0 for hard offset bounds.
+    #[arg(long)]
+    pub elastic: Option<f64>,
+    /// Curvature floor of the smoothed bodies.
+    #[arg(long)]
+    pub curvature_floor: Option<f64>,
+    /// Outer approximations of the polytopes instead of inner ones.
+    #[arg(long)]
+    pub outer: bool,
+    /// Continuation stages before the scene's bodies, comma-separated: `gF`
+    /// (the scene's bodies with curvature floor F) or `SMOOTHING:RHO[:F]`;
+    /// `none` for no stage (default: `g1.0` for mott and mott-literal, none
+    /// for the bi-level methods).
+    #[arg(long, value_delimiter = ',')]
+    pub continuation: Vec<String>,
+    /// Print one line per round (rounds, sub-knots, clearance) on stderr.
+    #[arg(long)]
+    pub verbose: bool,
+}
+
+/// A continuation stage from the command line: `gF` (curvature floor F
+/// on the scene's bodies) or `SMOOTHING:RHO[:F]`.
+fn parse_stage(text: &str, default_floor: f64) -> Result<Stage, String> {
+    let bad = || format!("bad continuation stage `{text}` (expected gF or SMOOTHING:RHO[:F])");
+    if let Some(f) = text.strip_prefix('g') {
+        let f: f64 = f.parse().map_err(|_| bad())?;
+        return Ok(Stage {
+            smoothing: None,
+            rho: None,
+            curvature_floor: f,
+        });
+    }
+    let parts: Vec<&str> = text.split(':').collect();
+    let smoothing = match parts.first() {
+        Some(&"paper") => Smoothing::Paper,
+        Some(&"one-sided") => Smoothing::OneSided,
+        _ => return Err(bad()),
+    };
+    let rho = parts.get(1).ok_or_else(bad)?.parse().map_err(|_| bad())?;
+    let f = match parts.get(2) {
+        Some(f) => f.parse().map_err(|_| bad())?,
+        None => default_floor,
+    };
+    Ok(Stage {
+        smoothing: Some(smoothing),
+        rho: Some(rho),
+        curvature_floor: f,
+    })
 }
 
 impl SolveArgs {
@@ -83,11 +135,32 @@ impl SolveArgs {
         }
         let method = Method::from_name(&self.method)
             .ok_or_else(|| format!("unknown method `{}`", self.method))?;
-        let options = SolveOptions {
+        let backend = Backend::from_name(&self.backend)
+            .ok_or_else(|| format!("unknown backend `{}`", self.backend))?;
+        let mut options = SolveOptions {
             method,
+            backend,
             safe: !self.unsafe_mode,
             ..SolveOptions::default()
         };
+        if let Some(w) = self.elastic {
+            options.elastic = if w == 0.0 { None } else { Some(w) };
+        }
+        if let Some(f) = self.curvature_floor {
+            options.curvature_floor = f;
+        }
+        options.outer_sets = self.outer;
+        if !self.continuation.is_empty() {
+            options.continuation = Some(if self.continuation == ["none"] {
+                Vec::new()
+            } else {
+                self.continuation
+                    .iter()
+                    .map(|t| parse_stage(t, options.curvature_floor))
+                    .collect::<Result<_, _>>()?
+            });
+        }
+        options.validate()?;
         Ok((scene, options))
     }
 }
@@ -97,19 +170,34 @@ pub fn solve_with_progress(
     scene: &mott_trajopt::scene::Scene,
     options: &SolveOptions,
     progress: &Progress,
+    verbose: bool,
 ) -> Result<mott_trajopt::SolveOutcome, Box<dyn std::error::Error>> {
     progress.set_label(&scene.name);
-    let outcome = solve(scene, options, &mut |e| {
-        if let ProgressEvent::Iteration {
+    let outcome = solve(scene, options, &mut |e| match *e {
+        ProgressEvent::Iteration {
             round,
             iteration,
             objective,
             primal_infeasibility,
             elapsed,
-        } = *e
-        {
-            progress.on_iteration(round, iteration, objective, primal_infeasibility, elapsed);
+        } => progress.on_iteration(round, iteration, objective, primal_infeasibility, elapsed),
+        ProgressEvent::Verified {
+            round,
+            min_clearance,
+            safe,
+            subknots,
+        } if verbose => {
+            let line = format!(
+                "round {round}: min exact clearance {min_clearance:.3e} m, {}, {subknots} sub-knot(s)",
+                if safe { "certified" } else { "not certified" }
+            );
+            if progress.is_hidden() {
+                eprintln!("{line}");
+            } else {
+                progress.println(&line);
+            }
         }
+        _ => {}
     })?;
     progress.finish();
     Ok(outcome)
@@ -146,7 +234,7 @@ pub fn summary(r: &SolveReport) -> String {
 pub fn run(args: Args) -> CmdResult {
     let (scene, options) = args.common.prepare(&args.scene)?;
     let progress = Progress::new(args.quiet || args.json);
-    let outcome = solve_with_progress(&scene, &options, &progress)?;
+    let outcome = solve_with_progress(&scene, &options, &progress, args.common.verbose)?;
     let report = &outcome.report;
     if args.json {
         println!("{}", serde_json::to_string_pretty(report)?);

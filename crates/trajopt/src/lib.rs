@@ -5,6 +5,7 @@
 pub mod bodies;
 pub mod dcol_constraint;
 mod error;
+pub mod interpolated;
 pub mod mott_constraint;
 pub mod problem;
 pub mod reduced_constraint;
@@ -18,7 +19,11 @@ pub use dcol_constraint::KnotDcol;
 pub use error::TrajoptError;
 pub use mott_constraint::{KnotMott, MottForm};
 pub use problem::Method;
+pub use problem::SubKnot;
 pub use reduced_constraint::KnotMottReduced;
 pub use report::SolveReport;
-pub use solve::{Backend, ProgressEvent, SafeSettings, SolveOptions, SolveOutcome, solve};
+pub use solve::{
+    Backend, ProgressEvent, SafeSettings, SolveOptions, SolveOutcome, Stage, default_continuation,
+    solve,
+};
 pub use verify::Verification;

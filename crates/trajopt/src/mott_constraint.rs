@@ -235,6 +235,9 @@ impl KnotMott {
     }
 }
 
+/// A sparsity pattern: `(row, col)` entries.
+type Pattern = Vec<(usize, usize)>;
+
 /// The structural nonzeros of one pair's Jacobian and Hessian blocks, in
 /// block coordinates (columns: the pair's `q` first, then its unknowns).
 fn block_structure(
@@ -243,7 +246,7 @@ fn block_structure(
     qb: &[usize],
     q_col: &[usize],
     nqc: usize,
-) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+) -> (Pattern, Pattern) {
     let z = |k: usize| nqc + k;
     let mut jac = Vec::new();
     let rows3 =

@@ -95,6 +95,7 @@ impl std::fmt::Display for Method {
 }
 
 /// Where the margins of one knot live.
+#[derive(Clone)]
 pub(crate) enum MarginBinding {
     /// The bounding box on the knot's MOTT unknowns (`phi >= margin`).
     UnknownBounds(Binding),
@@ -103,10 +104,36 @@ pub(crate) enum MarginBinding {
     Rows(Binding),
 }
 
-/// The collision constraint of one interior knot.
+/// Where a collision constraint is stated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Site {
+    /// At knot `t`.
+    Knot(usize),
+    /// At fraction `s` of the segment from knot `t` to `t + 1`.
+    Between(usize, f64),
+}
+
+/// A collision constraint of one pair between two knots, added by the safe
+/// mode where the motion between the knots brings the pair into contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SubKnot {
+    /// The segment (from knot `segment` to `segment + 1`).
+    pub segment: usize,
+    /// The fraction of the segment, in `(0, 1)`.
+    pub s: f64,
+    /// The pair.
+    pub pair: usize,
+    /// Its margin.
+    pub margin: f64,
+}
+
+/// The collision constraint of one interior knot (or of some pairs between
+/// two knots).
 pub(crate) struct KnotConstraint {
-    /// The knot.
+    /// The knot (for a constraint between knots: the segment's first knot).
     pub knot: usize,
+    /// The scene pairs it covers.
+    pub pairs: Vec<usize>,
     /// The MOTT unknowns of each pair (empty for `dcol`).
     pub z: Vec<Variables>,
     /// The collision constraint (MOTT conditions or minimum scaling).
@@ -119,6 +146,22 @@ pub(crate) struct KnotConstraint {
     pub slack_bounds: Option<Binding>,
 }
 
+/// What a trajectory program is built with, besides the scene and its
+/// bodies.
+#[derive(Clone, Copy)]
+pub(crate) struct ProgramSpec<'a> {
+    /// How non-penetration is stated.
+    pub method: Method,
+    /// `margins[p][t]`: the lower bound of pair `p`'s offset at knot `t`.
+    pub margins: &'a [Vec<f64>],
+    /// Elastic mode's price, or hard bounds.
+    pub elastic: Option<f64>,
+    /// The start (default: the straight line).
+    pub guess: Option<&'a [Vec<f64>]>,
+    /// Collision constraints between knots.
+    pub subknots: &'a [SubKnot],
+}
+
 /// A built trajectory program.
 pub(crate) struct TrajectoryProgram {
     pub prog: MathematicalProgram,
@@ -126,6 +169,10 @@ pub(crate) struct TrajectoryProgram {
     pub boxes: Vec<PairBox>,
     pub q: MatrixVariables,
     pub knots: Vec<KnotConstraint>,
+    /// The collision constraints between knots, one per sub-knot.
+    pub between: Vec<KnotConstraint>,
+    /// The sub-knots, in the order of `between`.
+    pub subknots: Vec<SubKnot>,
     pub method: Method,
 }
 
@@ -175,11 +222,15 @@ impl TrajectoryProgram {
         scene: &Scene,
         model: &Arc<mott_kinematics::Model>,
         bodies: &Arc<Vec<CollisionBody>>,
-        method: Method,
-        margins: &[Vec<f64>],
-        elastic: Option<f64>,
-        guess: Option<&[Vec<f64>]>,
+        spec: &ProgramSpec<'_>,
     ) -> Result<Self, TrajoptError> {
+        let ProgramSpec {
+            method,
+            margins,
+            elastic,
+            guess,
+            subknots,
+        } = *spec;
         let (t_len, nq) = (scene.knots, scene.num_variables());
         let mut prog = MathematicalProgram::new();
         let q = prog.new_continuous_variables_matrix(t_len, nq, "q");
@@ -242,118 +293,37 @@ impl TrajectoryProgram {
             .form()
             .map(|f| pair_boxes(scene, bodies, f))
             .unwrap_or_default();
+        let ctx = Ctx {
+            scene,
+            model,
+            bodies,
+            method,
+            elastic,
+            boxes: &boxes,
+            nq,
+        };
+        let all_pairs: Vec<usize> = (0..scene.pairs.len()).collect();
         let mut knots = Vec::new();
-        let pair_names = scene.pair_names();
         for t in 1..t_len.saturating_sub(1) {
             let margin_t: Vec<f64> = (0..scene.pairs.len()).map(|p| margins[p][t]).collect();
-            let qt = q.row(t);
-            let (slacks, slack_bounds) = match elastic {
-                Some(w) => {
-                    let s =
-                        prog.new_continuous_variables(scene.pairs.len(), &format!("t{t}.slack"));
-                    let cost = prog.add_linear_cost(&vec![w; s.len()], 0.0, &s)?;
-                    prog.set_description(&cost, format!("elastic penalty at knot {t}"))?;
-                    let b = prog.add_bounding_box_constraint(0.0, f64::INFINITY, &s)?;
-                    prog.set_description(&b, format!("slacks >= 0 at knot {t}"))?;
-                    (s, Some(b))
-                }
-                None => (Variables::default(), None),
-            };
-            match method.form() {
-                Some(form) => {
-                    let nz = form.unknowns();
-                    let z: Vec<Variables> = pair_names
-                        .iter()
-                        .map(|name| prog.new_continuous_variables(nz, &format!("t{t}.{name}")))
-                        .collect();
-                    let inputs = Variables::concat(
-                        &std::iter::once(&qt).chain(z.iter()).collect::<Vec<_>>(),
-                    );
-                    let ev = KnotMott::new(model.clone(), bodies.clone(), &scene.pairs, form);
-                    let constraint = prog.add_constraint(ev, 0.0, 0.0, &inputs)?;
-                    prog.set_description(&constraint, format!("MOTT conditions at knot {t}"))?;
-                    let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
-                    let hard = elastic.is_none();
-                    let (lo, hi) = z_bounds(form, &boxes, &margin_t, hard);
-                    let zbox = prog.add_bounding_box_constraint(&lo, &hi, &zs)?;
-                    prog.set_description(&zbox, format!("MOTT unknown bounds at knot {t}"))?;
-                    let margins = if hard {
-                        MarginBinding::UnknownBounds(zbox)
-                    } else {
-                        // phi_p + s_p >= margin_p.
-                        let np = z.len();
-                        let phis: Variables = z.iter().map(|zp| zp[MottForm::PHI]).collect();
-                        let trip: Vec<(usize, usize, f64)> = (0..np)
-                            .flat_map(|p| [(p, p, 1.0), (p, np + p, 1.0)])
-                            .collect();
-                        let a = SparseMatrix::from_triplets(np, 2 * np, &trip)?;
-                        let rows = prog.add_linear_constraint(
-                            &a,
-                            &margin_t,
-                            f64::INFINITY,
-                            &Variables::concat(&[&phis, &slacks]),
-                        )?;
-                        prog.set_description(&rows, format!("phi + slack >= margin at knot {t}"))?;
-                        MarginBinding::Rows(rows)
-                    };
-                    let phi0 = initialize_mott(scene, bodies, form, &guess[t], &z, &mut prog)?;
-                    initialize_slacks(&mut prog, &slacks, &phi0, &margin_t)?;
-                    knots.push(KnotConstraint {
-                        knot: t,
-                        z,
-                        constraint,
-                        margins,
-                        slacks,
-                        slack_bounds,
-                    });
-                }
-                None => {
-                    let elastic_on = elastic.is_some();
-                    let (ev, what): (Arc<dyn mott_program::Evaluator>, &str) =
-                        if method == Method::Dcol {
-                            (
-                                Arc::new(KnotDcol::with_elastic(
-                                    model.clone(),
-                                    bodies.clone(),
-                                    &scene.pairs,
-                                    elastic_on,
-                                )),
-                                "minimum scaling",
-                            )
-                        } else {
-                            (
-                                Arc::new(crate::reduced_constraint::KnotMottReduced::new(
-                                    model.clone(),
-                                    bodies.clone(),
-                                    &scene.pairs,
-                                    elastic_on,
-                                )),
-                                "MOTT offset",
-                            )
-                        };
-                    if !slacks.is_empty() {
-                        let mut y = vec![0.0; scene.pairs.len()];
-                        let mut x = guess[t].clone();
-                        x.extend(std::iter::repeat_n(0.0, slacks.len()));
-                        ev.eval(&x, &mut y).map_err(|e| TrajoptError::Evaluation {
-                            context: format!("initial {what} at knot {t}"),
-                            message: e.to_string(),
-                        })?;
-                        initialize_slacks(&mut prog, &slacks, &y, &margin_t)?;
-                    }
-                    let inputs = Variables::concat(&[&qt, &slacks]);
-                    let c = prog.add_constraint_shared(ev, &margin_t, f64::INFINITY, &inputs)?;
-                    prog.set_description(&c, format!("{what} at knot {t}"))?;
-                    knots.push(KnotConstraint {
-                        knot: t,
-                        z: Vec::new(),
-                        constraint: c,
-                        margins: MarginBinding::Rows(c),
-                        slacks,
-                        slack_bounds,
-                    });
-                }
-            }
+            knots.push(ctx.add(
+                &mut prog,
+                &q,
+                Site::Knot(t),
+                &all_pairs,
+                &margin_t,
+                &guess[t],
+            )?);
+        }
+        let mut between = Vec::new();
+        for sk in subknots {
+            let qs: Vec<f64> = guess[sk.segment]
+                .iter()
+                .zip(&guess[sk.segment + 1])
+                .map(|(a, b)| a + sk.s * (b - a))
+                .collect();
+            let site = Site::Between(sk.segment, sk.s);
+            between.push(ctx.add(&mut prog, &q, site, &[sk.pair], &[sk.margin], &qs)?);
         }
         for (t, qt) in guess.iter().enumerate() {
             prog.set_initial_guess(&q.row(t), qt)?;
@@ -363,13 +333,15 @@ impl TrajectoryProgram {
             boxes,
             q,
             knots,
+            between,
+            subknots: subknots.to_vec(),
             method,
         })
     }
 
     /// Makes the elastic rows hard (slacks fixed at 0) or elastic again.
     pub fn set_hard(&mut self, hard: bool) -> Result<(), TrajoptError> {
-        for k in &self.knots {
+        for k in self.knots.iter().chain(&self.between) {
             if let Some(b) = &k.slack_bounds {
                 let upper = if hard { 0.0 } else { f64::INFINITY };
                 self.prog.update_constraint_bounds(b, 0.0, upper)?;
@@ -380,19 +352,189 @@ impl TrajectoryProgram {
 
     /// Sets new margins (pair, knot) on the offsets.
     pub fn set_margins(&mut self, margins: &[Vec<f64>]) -> Result<(), TrajoptError> {
+        let mut updates: Vec<(MarginBinding, Vec<usize>, Vec<f64>)> = Vec::new();
         for k in &self.knots {
-            let m: Vec<f64> = (0..margins.len()).map(|p| margins[p][k.knot]).collect();
-            match (&k.margins, self.method.form()) {
+            let m: Vec<f64> = k.pairs.iter().map(|&p| margins[p][k.knot]).collect();
+            updates.push((k.margins.clone(), k.pairs.clone(), m));
+        }
+        for (k, sk) in self.between.iter().zip(&self.subknots) {
+            updates.push((k.margins.clone(), k.pairs.clone(), vec![sk.margin]));
+        }
+        for (binding, pairs, m) in updates {
+            match (binding, self.method.form()) {
                 (MarginBinding::UnknownBounds(b), Some(form)) => {
-                    let (lo, hi) = z_bounds(form, &self.boxes, &m, true);
-                    self.prog.update_constraint_bounds(b, &lo, &hi)?;
+                    let boxes: Vec<PairBox> =
+                        pairs.iter().map(|&p| self.boxes[p].clone()).collect();
+                    let (lo, hi) = z_bounds(form, &boxes, &m, true);
+                    self.prog.update_constraint_bounds(&b, &lo, &hi)?;
                 }
                 (MarginBinding::Rows(b), _) | (MarginBinding::UnknownBounds(b), None) => {
-                    self.prog.update_constraint_bounds(b, &m, f64::INFINITY)?
+                    self.prog.update_constraint_bounds(&b, &m, f64::INFINITY)?
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// What adding a collision constraint needs.
+struct Ctx<'a> {
+    scene: &'a Scene,
+    model: &'a Arc<mott_kinematics::Model>,
+    bodies: &'a Arc<Vec<CollisionBody>>,
+    method: Method,
+    elastic: Option<f64>,
+    boxes: &'a [PairBox],
+    nq: usize,
+}
+
+impl Ctx<'_> {
+    /// Adds the collision constraint of `pair_idx` at `site`, with
+    /// `margins` (one per pair) and the configuration `q_guess` there.
+    fn add(
+        &self,
+        prog: &mut MathematicalProgram,
+        q: &MatrixVariables,
+        site: Site,
+        pair_idx: &[usize],
+        margins: &[f64],
+        q_guess: &[f64],
+    ) -> Result<KnotConstraint, TrajoptError> {
+        let scene = self.scene;
+        let pairs: Vec<(usize, usize)> = pair_idx.iter().map(|&p| scene.pairs[p]).collect();
+        let names: Vec<String> = pair_idx
+            .iter()
+            .map(|&p| scene.pair_name(p).unwrap_or_default())
+            .collect();
+        let (label, knot, qvars, interp) = match site {
+            Site::Knot(t) => (format!("knot {t}"), t, q.row(t), None),
+            Site::Between(t, s) => (
+                format!("{s:.3} of segment {t}"),
+                t,
+                Variables::concat(&[&q.row(t), &q.row(t + 1)]),
+                Some(s),
+            ),
+        };
+        let tag = match site {
+            Site::Knot(t) => format!("t{t}"),
+            Site::Between(t, s) => format!("t{t}+{s:.3}"),
+        };
+        let wrap = |ev: Arc<dyn mott_program::Evaluator>| -> Arc<dyn mott_program::Evaluator> {
+            match interp {
+                Some(s) => Arc::new(crate::interpolated::Interpolated::new(ev, self.nq, s)),
+                None => ev,
+            }
+        };
+        let (slacks, slack_bounds) = match self.elastic {
+            Some(w) => {
+                let s = prog.new_continuous_variables(pairs.len(), &format!("{tag}.slack"));
+                let cost = prog.add_linear_cost(&vec![w; s.len()], 0.0, &s)?;
+                prog.set_description(&cost, format!("elastic penalty at {label}"))?;
+                let b = prog.add_bounding_box_constraint(0.0, f64::INFINITY, &s)?;
+                prog.set_description(&b, format!("slacks >= 0 at {label}"))?;
+                (s, Some(b))
+            }
+            None => (Variables::default(), None),
+        };
+        match self.method.form() {
+            Some(form) => {
+                let nz = form.unknowns();
+                let z: Vec<Variables> = names
+                    .iter()
+                    .map(|name| prog.new_continuous_variables(nz, &format!("{tag}.{name}")))
+                    .collect();
+                let inputs =
+                    Variables::concat(&std::iter::once(&qvars).chain(z.iter()).collect::<Vec<_>>());
+                let ev = wrap(Arc::new(KnotMott::new(
+                    self.model.clone(),
+                    self.bodies.clone(),
+                    &pairs,
+                    form,
+                )));
+                let constraint = prog.add_constraint_shared(ev, 0.0, 0.0, &inputs)?;
+                prog.set_description(&constraint, format!("MOTT conditions at {label}"))?;
+                let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
+                let hard = self.elastic.is_none();
+                let boxes: Vec<PairBox> = pair_idx.iter().map(|&p| self.boxes[p].clone()).collect();
+                let (lo, hi) = z_bounds(form, &boxes, margins, hard);
+                let zbox = prog.add_bounding_box_constraint(&lo, &hi, &zs)?;
+                prog.set_description(&zbox, format!("MOTT unknown bounds at {label}"))?;
+                let margin_binding = if hard {
+                    MarginBinding::UnknownBounds(zbox)
+                } else {
+                    // phi_p + s_p >= margin_p.
+                    let np = z.len();
+                    let phis: Variables = z.iter().map(|zp| zp[MottForm::PHI]).collect();
+                    let trip: Vec<(usize, usize, f64)> = (0..np)
+                        .flat_map(|p| [(p, p, 1.0), (p, np + p, 1.0)])
+                        .collect();
+                    let a = SparseMatrix::from_triplets(np, 2 * np, &trip)?;
+                    let rows = prog.add_linear_constraint(
+                        &a,
+                        margins,
+                        f64::INFINITY,
+                        &Variables::concat(&[&phis, &slacks]),
+                    )?;
+                    prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
+                    MarginBinding::Rows(rows)
+                };
+                let phi0 =
+                    initialize_mott(scene, self.bodies, &pairs, &names, form, q_guess, &z, prog)?;
+                initialize_slacks(prog, &slacks, &phi0, margins)?;
+                Ok(KnotConstraint {
+                    knot,
+                    pairs: pair_idx.to_vec(),
+                    z,
+                    constraint,
+                    margins: margin_binding,
+                    slacks,
+                    slack_bounds,
+                })
+            }
+            None => {
+                let elastic_on = self.elastic.is_some();
+                let (ev, what): (Arc<dyn mott_program::Evaluator>, &str) =
+                    if self.method == Method::Dcol {
+                        let ev = KnotDcol::with_elastic(
+                            self.model.clone(),
+                            self.bodies.clone(),
+                            &pairs,
+                            elastic_on,
+                        );
+                        (Arc::new(ev), "minimum scaling")
+                    } else {
+                        let ev = crate::reduced_constraint::KnotMottReduced::new(
+                            self.model.clone(),
+                            self.bodies.clone(),
+                            &pairs,
+                            elastic_on,
+                        );
+                        (Arc::new(ev), "MOTT offset")
+                    };
+                if !slacks.is_empty() {
+                    let mut y = vec![0.0; pairs.len()];
+                    let mut x = q_guess.to_vec();
+                    x.extend(std::iter::repeat_n(0.0, slacks.len()));
+                    ev.eval(&x, &mut y).map_err(|e| TrajoptError::Evaluation {
+                        context: format!("initial {what} at {label}"),
+                        message: e.to_string(),
+                    })?;
+                    initialize_slacks(prog, &slacks, &y, margins)?;
+                }
+                let inputs = Variables::concat(&[&qvars, &slacks]);
+                let c = prog.add_constraint_shared(wrap(ev), margins, f64::INFINITY, &inputs)?;
+                prog.set_description(&c, format!("{what} at {label}"))?;
+                Ok(KnotConstraint {
+                    knot,
+                    pairs: pair_idx.to_vec(),
+                    z: Vec::new(),
+                    constraint: c,
+                    margins: MarginBinding::Rows(c),
+                    slacks,
+                    slack_bounds,
+                })
+            }
+        }
     }
 }
 
@@ -498,9 +640,12 @@ fn initialize_slacks(
 
 /// The static MOTT query at configuration `q` for every pair, as the
 /// initial guess of that knot's unknowns; returns the offsets `phi`.
+#[allow(clippy::too_many_arguments)]
 fn initialize_mott(
     scene: &Scene,
     bodies: &[CollisionBody],
+    pairs: &[(usize, usize)],
+    names: &[String],
     form: MottForm,
     q: &[f64],
     z: &[Variables],
@@ -509,7 +654,7 @@ fn initialize_mott(
     let poses = scene.body_poses(q)?;
     let solver = MottSolver::default();
     let mut phi = Vec::with_capacity(z.len());
-    for (p, &(a, b)) in scene.pairs.iter().enumerate() {
+    for (p, &(a, b)) in pairs.iter().enumerate() {
         let s = solver
             .solve(
                 bodies[a].shape.as_ref(),
@@ -519,10 +664,7 @@ fn initialize_mott(
                 None,
             )
             .map_err(|e| TrajoptError::Evaluation {
-                context: format!(
-                    "initial MOTT query of `{}`",
-                    scene.pair_name(p).unwrap_or_default()
-                ),
+                context: format!("initial MOTT query of `{}`", names[p]),
                 message: e.to_string(),
             })?;
         let v = s.unknowns.to_vector();

@@ -24,6 +24,18 @@ use mott_program::{EvalError, Evaluator};
 use nalgebra::{DMatrix, DVector};
 use std::sync::{Arc, Mutex};
 
+/// First-order facts of one pair at one configuration.
+struct FirstOrder {
+    /// The pair's variables.
+    vars: Vec<usize>,
+    /// `d phi / dq` over `vars`.
+    grad: DVector<f64>,
+    /// `nu = -J_z^{-T} e_phi`.
+    nu: DVector<f64>,
+    /// `dz / dq` (12 x vars).
+    dz: DMatrix<f64>,
+}
+
 struct Cache {
     q: Vec<f64>,
     fresh: bool,
@@ -145,13 +157,13 @@ impl KnotMottReduced {
             .collect())
     }
 
-    /// `phi_p`'s gradient over the pair's variables, `nu`, and the blocks.
+    /// `phi_p`'s gradient over the pair's variables, `nu` and `dz/dq`.
     fn first_order(
         &self,
         q: &[f64],
         p: usize,
         z: &mott_geometry::mott::FullUnknowns,
-    ) -> Result<(Vec<usize>, DVector<f64>, DVector<f64>, DMatrix<f64>), EvalError> {
+    ) -> Result<FirstOrder, EvalError> {
         let zp = z.to_vector();
         let (mut jac, mut hess) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
         let vars = self
@@ -175,7 +187,7 @@ impl KnotMottReduced {
         let dz = -lu
             .solve(&jq)
             .ok_or_else(|| EvalError::new("singular MOTT conditions"))?;
-        Ok((vars, grad, nu, dz))
+        Ok(FirstOrder { vars, grad, nu, dz })
     }
 }
 
@@ -210,7 +222,7 @@ impl Evaluator for KnotMottReduced {
         let zs = self.solve(q)?;
         let mut k = 0;
         for (p, z) in zs.iter().enumerate() {
-            let (_, grad, _, _) = self.first_order(q, p, z)?;
+            let FirstOrder { grad, .. } = self.first_order(q, p, z)?;
             for g in grad.iter() {
                 values[k] = *g;
                 k += 1;
@@ -232,7 +244,7 @@ impl Evaluator for KnotMottReduced {
             if lambda[p] == 0.0 {
                 continue;
             }
-            let (vars, _, nu, dz) = self.first_order(q, p, z)?;
+            let FirstOrder { vars, nu, dz, .. } = self.first_order(q, p, z)?;
             let nqc = vars.len();
             // Hessian of (lambda_p nu) . F over (q_p, z_p).
             let mut l = vec![0.0; nr];

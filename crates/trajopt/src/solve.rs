@@ -1,35 +1,45 @@
-//! Solving a scene: build the program, run Ipopt, verify on the exact
+//! Solving a scene: build the program, solve it, verify on the exact
 //! polytopes, and in safe mode repair until the exact clearance is
-//! non-negative everywhere.
+//! certified non-negative at the knots and between them.
+//!
+//! **Continuation** ([`SolveOptions::continuation`], optional): the program
+//! is first solved with rounder bodies (another smoothing, `rho` or
+//! curvature floor), each stage starting from the previous stage's
+//! trajectory with the MOTT unknowns re-solved there.
 //!
 //! **Safe mode.** The smoothed sets are inner approximations, so
-//! `phi >= 0` lets the true polytopes overlap by up to the insets (and
-//! nothing is said between knots). The safe mode keeps a margin
-//! `m[p][t]` on the offset of every pair at every knot and iterates:
+//! `phi >= 0` lets the true polytopes overlap by up to the insets, and
+//! nothing is said between knots. The safe mode keeps a margin `m[p][t]` on
+//! the offset of every pair at every knot and iterates:
 //!
-//! 1. solve with `phi_pt >= m[p][t]` (warm-started from the previous round);
+//! 1. solve (round 0 from the straight line with elastic offsets; later
+//!    rounds with the offsets hard, warm-started from the previous round);
 //! 2. verify on the exact polytopes ([`crate::verify`]): exact distances at
 //!    the knots, conservative advancement on the segments;
 //! 3. where a knot has clearance below [`SafeSettings::target`], raise its
-//!    margin by the deficit plus [`SafeSettings::step`]; where a segment is
-//!    not certified, raise the margins of its interior end knots likewise;
-//!    stop when every knot is clear and every segment certified.
+//!    margin by the deficit plus [`SafeSettings::step`] and half of the
+//!    margin it already has (so that stubborn corners converge in a few
+//!    rounds); where a segment is not certified, add a *sub-knot*: the
+//!    pair's collision constraint at the configuration between the two
+//!    knots where the distance was smallest ([`crate::interpolated`]), or,
+//!    if that sub-knot exists, raise its margin;
+//! 4. stop when every knot is clear and every segment certified.
 //!
-//! The result is declared safe only when the verification certifies it, so
-//! "success" in safe mode is a proof of exact clearance at and between the
-//! knots, not an estimate. The margins only grow, and only where the exact
-//! bodies need them (flat faces of the one-sided smoothing barely move in,
-//! corners more), which keeps the trajectory close to the unmodified one.
+//! The result is declared safe only when the verification certifies it:
+//! "success" in safe mode is a proof (conservative advancement) of exact
+//! clearance at and between the knots. If a repair round fails to solve,
+//! the last round that solved is returned with its verification.
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
-use crate::problem::{Method, TrajectoryProgram, collision_bodies};
+use crate::problem::{Method, ProgramSpec, SubKnot, TrajectoryProgram, collision_bodies};
 use crate::report::{BodyJson, BodyKindJson, IterationJson, PairJson, PoseJson, SolveReport};
 use crate::scene::{BodyKind, Scene};
 use crate::verify::{Verification, verify};
+use mott_geometry::Smoothing;
 use mott_program::{
     InteriorPointSettings, InteriorPointSolver, IpoptSettings, IpoptSolver, IterationInfo,
-    MathematicalProgram, MathematicalProgramResult, MuStrategy, OptionValue, SolveError,
+    MathematicalProgram, MathematicalProgramResult, MuStrategy, OptionValue, SolveError, WarmStart,
 };
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -38,7 +48,7 @@ use std::time::{Duration, Instant};
 /// Settings of the safe mode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SafeSettings {
-    /// Exact clearance the repair aims for at a violated knot (m).
+    /// Exact clearance the repair aims for (m).
     pub target: f64,
     /// Added to a margin on every repair, on top of the deficit (m).
     pub step: f64,
@@ -54,7 +64,7 @@ impl Default for SafeSettings {
             target: 1e-4,
             step: 5e-4,
             initial_margin: 1e-3,
-            max_rounds: 8,
+            max_rounds: 10,
         }
     }
 }
@@ -63,7 +73,7 @@ impl Default for SafeSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Backend {
     /// The crate's own sparse interior-point method (pure Rust; 13-15 times
-    /// cheaper per iteration than Debian's Ipopt + MUMPS here).
+    /// cheaper per iteration than Debian's Ipopt + MUMPS on this machine).
     #[default]
     InteriorPoint,
     /// The system Ipopt.
@@ -87,6 +97,17 @@ impl Backend {
     }
 }
 
+/// One continuation stage: the bodies' smoothing, `rho` and curvature floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stage {
+    /// The smoothing (`None`: the scene's).
+    pub smoothing: Option<Smoothing>,
+    /// `rho` (`None`: the scene's).
+    pub rho: Option<u32>,
+    /// The curvature floor ([`crate::bodies::BodyShape`]).
+    pub curvature_floor: f64,
+}
+
 /// The configured solver of one solve.
 enum Nlp {
     Ip(InteriorPointSolver),
@@ -94,14 +115,23 @@ enum Nlp {
 }
 
 impl Nlp {
+    /// Solves from the program's initial guess and, for the interior-point
+    /// backend, the multipliers of `previous` (a solve of the same program
+    /// with other margins) with a small initial barrier parameter.
     fn solve(
         &self,
         prog: &MathematicalProgram,
         cb: &mut dyn FnMut(&IterationInfo) -> bool,
+        previous: Option<&MathematicalProgramResult>,
     ) -> Result<MathematicalProgramResult, SolveError> {
-        match self {
-            Nlp::Ip(s) => s.solve_with_callback(prog, cb),
-            Nlp::Ipopt(s) => s.solve_with_callback(prog, cb),
+        match (self, previous) {
+            (Nlp::Ip(s), Some(prev)) => {
+                let mut warm = s.clone().with_warm_start(WarmStart::from_result(prev));
+                warm.settings_mut().mu_init = 1e-4;
+                warm.solve_with_callback(prog, cb)
+            }
+            (Nlp::Ip(s), None) => s.solve_with_callback(prog, cb),
+            (Nlp::Ipopt(s), _) => s.solve_with_callback(prog, cb),
         }
     }
 }
@@ -111,8 +141,6 @@ impl Nlp {
 pub struct SolveOptions {
     /// The NLP solver.
     pub backend: Backend,
-    /// Settings of the interior-point backend.
-    pub interior_point: InteriorPointSettings,
     /// How non-penetration is stated.
     pub method: Method,
     /// Guarantee exact clearance at and between knots (see the module docs).
@@ -122,9 +150,17 @@ pub struct SolveOptions {
     /// The curvature floor of the smoothed bodies
     /// ([`crate::bodies::BodyShape`]).
     pub curvature_floor: f64,
-    /// Elastic mode: the price of a unit of violated offset (see
-    /// [`crate::problem`]); `None` for hard bounds.
+    /// Outer approximations instead of inner ones
+    /// ([`crate::bodies::BodyShape`]).
+    pub outer_sets: bool,
+    /// Elastic mode: the price of a unit of violated offset in the first
+    /// round (see [`crate::problem`]); `None` for hard bounds.
     pub elastic: Option<f64>,
+    /// Continuation stages solved before the scene's own bodies (`None`:
+    /// [`default_continuation`] of the method).
+    pub continuation: Option<Vec<Stage>>,
+    /// Settings of the interior-point backend.
+    pub interior_point: InteriorPointSettings,
     /// Ipopt's settings (with `backend: Ipopt`).
     pub ipopt: IpoptSettings,
     /// Further Ipopt options by name, applied last.
@@ -135,17 +171,19 @@ impl Default for SolveOptions {
     fn default() -> Self {
         Self {
             backend: Backend::default(),
+            method: Method::Mott,
+            safe: true,
+            safe_settings: SafeSettings::default(),
+            curvature_floor: crate::problem::CURVATURE_FLOOR,
+            outer_sets: false,
+            elastic: Some(1e3),
+            continuation: None,
             interior_point: InteriorPointSettings {
                 tol: 1e-6,
                 constr_viol_tol: 1e-8,
                 max_iter: 1000,
                 ..Default::default()
             },
-            method: Method::Mott,
-            safe: true,
-            safe_settings: SafeSettings::default(),
-            curvature_floor: crate::problem::CURVATURE_FLOOR,
-            elastic: Some(1e2),
             ipopt: IpoptSettings {
                 tol: 1e-6,
                 constr_viol_tol: 1e-8,
@@ -162,15 +200,46 @@ impl Default for SolveOptions {
     }
 }
 
+impl SolveOptions {
+    /// Checks every option; the error names the bad one.
+    pub fn validate(&self) -> Result<(), TrajoptError> {
+        let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
+        let ss = &self.safe_settings;
+        if !(ss.target >= 0.0 && ss.step > 0.0 && ss.initial_margin >= 0.0 && ss.max_rounds >= 1) {
+            return bad(
+                "safe_settings",
+                format!("target >= 0, step > 0, initial_margin >= 0, max_rounds >= 1 (got {ss:?})"),
+            );
+        }
+        if !(self.curvature_floor >= 0.0 && self.curvature_floor.is_finite()) {
+            return bad(
+                "curvature_floor",
+                format!("must be >= 0, got {}", self.curvature_floor),
+            );
+        }
+        if let Some(w) = self.elastic {
+            if !(w > 0.0 && w.is_finite()) {
+                return bad("elastic", format!("must be positive, got {w}"));
+            }
+        }
+        for st in self.continuation.iter().flatten() {
+            if !(st.curvature_floor >= 0.0 && st.curvature_floor.is_finite()) || st.rho == Some(0) {
+                return bad("continuation", format!("bad stage {st:?}"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What [`solve`] reports while it runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ProgressEvent {
-    /// A safe-mode round (a solve) starts.
+    /// A round (a solve) starts.
     Round {
         /// Its number, from 0.
         round: usize,
     },
-    /// Ipopt finished an iteration.
+    /// The solver finished an iteration.
     Iteration {
         /// The round.
         round: usize,
@@ -191,6 +260,8 @@ pub enum ProgressEvent {
         min_clearance: f64,
         /// Whether every knot is clear and every segment certified.
         safe: bool,
+        /// Sub-knots in the program of this round.
+        subknots: usize,
     },
 }
 
@@ -203,55 +274,75 @@ pub struct SolveOutcome {
     pub verification: Verification,
     /// The last solver result.
     pub result: MathematicalProgramResult,
+    /// The sub-knots the safe mode added.
+    pub subknots: Vec<SubKnot>,
 }
 
-/// Solves `scene`. See the module docs for the safe mode.
+/// The continuation a method uses by default: the single-level MOTT forms
+/// first solve with a strong curvature floor (round, well-conditioned
+/// bodies; measured: without it the drone does not converge from the
+/// straight line, with it drone and dual_arm do), the bi-level methods
+/// need none.
+pub fn default_continuation(method: Method) -> Vec<Stage> {
+    match method {
+        Method::Mott | Method::MottLiteral => vec![Stage {
+            smoothing: None,
+            rho: None,
+            curvature_floor: 1.0,
+        }],
+        Method::Dcol | Method::MottBilevel => Vec::new(),
+    }
+}
+
+/// Runs the solver on `prog` as round `round`, logging iterations.
+fn run_round(
+    solver: &Nlp,
+    prog: &MathematicalProgram,
+    round: usize,
+    started: Instant,
+    previous: Option<&MathematicalProgramResult>,
+    progress: &mut dyn FnMut(&ProgressEvent),
+    convergence: &mut Vec<IterationJson>,
+) -> Result<MathematicalProgramResult, TrajoptError> {
+    progress(&ProgressEvent::Round { round });
+    let r = solver.solve(
+        prog,
+        &mut |info| {
+            progress(&ProgressEvent::Iteration {
+                round,
+                iteration: info.iteration,
+                objective: info.objective,
+                primal_infeasibility: info.primal_infeasibility,
+                elapsed: started.elapsed(),
+            });
+            true
+        },
+        previous,
+    )?;
+    convergence.extend(r.details().iteration_log.iter().map(|i| IterationJson {
+        iteration: i.iteration,
+        objective: i.objective,
+        primal_infeasibility: i.primal_infeasibility,
+        dual_infeasibility: i.dual_infeasibility,
+        round,
+    }));
+    Ok(r)
+}
+
+/// Solves `scene`. See the module docs for the continuation and the safe
+/// mode.
 pub fn solve(
     scene: &Scene,
     options: &SolveOptions,
     progress: &mut dyn FnMut(&ProgressEvent),
 ) -> Result<SolveOutcome, TrajoptError> {
     let started = Instant::now();
-    let mut options = options.clone();
-    if let Ok(w) = std::env::var("MOTT_W") {
-        options.elastic = Some(w.parse().unwrap_or(100.0));
-    }
-    if let Ok(b) = std::env::var("MOTT_BACKEND") {
-        options.backend = Backend::from_name(&b).unwrap_or_default();
-    }
-    if let Ok(g) = std::env::var("MOTT_GAMMA") {
-        options.curvature_floor = g.parse().unwrap_or(0.1);
-    }
-    let options = &options;
+    options.validate()?;
     let ss = &options.safe_settings;
-    if !(ss.target >= 0.0 && ss.step > 0.0 && ss.initial_margin >= 0.0 && ss.max_rounds >= 1) {
-        return Err(TrajoptError::InvalidOption {
-            name: "safe_settings",
-            message: format!(
-                "target >= 0, step > 0, initial_margin >= 0, max_rounds >= 1 (got {ss:?})"
-            ),
-        });
-    }
     let model = Arc::new(scene.model.clone());
-    if !(options.curvature_floor >= 0.0 && options.curvature_floor.is_finite()) {
-        return Err(TrajoptError::InvalidOption {
-            name: "curvature_floor",
-            message: format!("must be >= 0, got {}", options.curvature_floor),
-        });
-    }
-    let outer = options.safe && std::env::var("MOTT_INNER").is_err();
     let (np, t_len) = (scene.pairs.len(), scene.knots);
     let base = if options.safe { ss.initial_margin } else { 0.0 };
     let mut margins = vec![vec![base; t_len]; np];
-    if let Some(w) = options.elastic {
-        if !(w > 0.0 && w.is_finite()) {
-            return Err(TrajoptError::InvalidOption {
-                name: "elastic",
-                message: format!("must be positive, got {w}"),
-            });
-        }
-    }
-    let elastic = options.elastic;
     let solver = match options.backend {
         Backend::InteriorPoint => {
             Nlp::Ip(InteriorPointSolver::new().with_settings(options.interior_point.clone()))
@@ -268,89 +359,90 @@ pub fn solve(
     let mut iterations = 0;
     let mut rounds = 0;
 
-    // Continuation: solve with rounder bodies first, each stage started
-    // from the previous stage's trajectory.
+    // Continuation stages.
+    let stages = options
+        .continuation
+        .clone()
+        .unwrap_or_else(|| default_continuation(options.method));
     let mut guess: Option<Vec<Vec<f64>>> = None;
-    for (smoothing, rho) in continuation_stages() {
-        let round = rounds;
-        rounds += 1;
-        progress(&ProgressEvent::Round { round });
-        let sc = scene.clone().with_smoothing(smoothing).with_rho(rho)?;
-        let b = Arc::new(collision_bodies(&sc, options.curvature_floor, outer)?);
-        let tp_k = TrajectoryProgram::build(
+    for stage in &stages {
+        let mut sc = scene.clone();
+        if let Some(sm) = stage.smoothing {
+            sc = sc.with_smoothing(sm);
+        }
+        if let Some(rho) = stage.rho {
+            sc = sc.with_rho(rho)?;
+        }
+        let b = Arc::new(collision_bodies(
+            &sc,
+            stage.curvature_floor,
+            options.outer_sets,
+        )?);
+        let tp = TrajectoryProgram::build(
             &sc,
             &model,
             &b,
-            options.method,
-            &margins,
-            elastic,
-            guess.as_deref(),
+            &ProgramSpec {
+                method: options.method,
+                margins: &margins,
+                elastic: options.elastic,
+                guess: guess.as_deref(),
+                subknots: &[],
+            },
         )?;
-        let r = solver.solve(&tp_k.prog, &mut |info| {
-            progress(&ProgressEvent::Iteration {
-                round,
-                iteration: info.iteration,
-                objective: info.objective,
-                primal_infeasibility: info.primal_infeasibility,
-                elapsed: started.elapsed(),
-            });
-            true
-        })?;
+        let r = run_round(
+            &solver,
+            &tp.prog,
+            rounds,
+            started,
+            None,
+            progress,
+            &mut convergence,
+        )?;
+        rounds += 1;
         iterations += r.details().iterations;
-        convergence.extend(r.details().iteration_log.iter().map(|i| IterationJson {
-            iteration: i.iteration,
-            objective: i.objective,
-            primal_infeasibility: i.primal_infeasibility,
-            dual_infeasibility: i.dual_infeasibility,
-            round,
-        }));
-        if std::env::var("MOTT_DEBUG").is_ok() {
-            eprintln!(
-                "stage {smoothing:?} rho {rho}: {:?} {} it",
-                r.solution_result(),
-                r.details().iterations
-            );
-        }
-        guess = Some(trajectory_of(&tp_k, &r));
+        guess = Some(trajectory_of(&tp, &r));
     }
-    let bodies = Arc::new(collision_bodies(scene, options.curvature_floor, outer)?);
+
+    let bodies = Arc::new(collision_bodies(
+        scene,
+        options.curvature_floor,
+        options.outer_sets,
+    )?);
+    let mut subknots: Vec<SubKnot> = Vec::new();
     let mut tp = TrajectoryProgram::build(
         scene,
         &model,
         &bodies,
-        options.method,
-        &margins,
-        elastic,
-        guess.as_deref(),
+        &ProgramSpec {
+            method: options.method,
+            margins: &margins,
+            elastic: options.elastic,
+            guess: guess.as_deref(),
+            subknots: &subknots,
+        },
     )?;
-    let (result, verification) = loop {
+    let mut previous: Option<MathematicalProgramResult> = None;
+    // The last round that solved, with its verification and sub-knots.
+    let mut best: Option<Best> = None;
+    let mut last_failure: Option<MathematicalProgramResult> = None;
+    loop {
         let round = rounds;
         rounds += 1;
-        progress(&ProgressEvent::Round { round });
-        let result = solver.solve(&tp.prog, &mut |info| {
-            progress(&ProgressEvent::Iteration {
-                round,
-                iteration: info.iteration,
-                objective: info.objective,
-                primal_infeasibility: info.primal_infeasibility,
-                elapsed: started.elapsed(),
-            });
-            true
-        })?;
+        let result = run_round(
+            &solver,
+            &tp.prog,
+            round,
+            started,
+            previous.as_ref(),
+            progress,
+            &mut convergence,
+        )?;
         iterations += result.details().iterations;
-        convergence.extend(
-            result
-                .details()
-                .iteration_log
-                .iter()
-                .map(|i| IterationJson {
-                    iteration: i.iteration,
-                    objective: i.objective,
-                    primal_infeasibility: i.primal_infeasibility,
-                    dual_infeasibility: i.dual_infeasibility,
-                    round,
-                }),
-        );
+        if !result.is_success() {
+            last_failure = Some(result);
+            break;
+        }
         let trajectory = trajectory_of(&tp, &result);
         let verification = verify(scene, &trajectory)?;
         let safe_now = verification.is_safe();
@@ -358,55 +450,104 @@ pub fn solve(
             round,
             min_clearance: verification.min_overall(),
             safe: safe_now,
+            subknots: subknots.len(),
         });
-        if !options.safe || !result.is_success() || safe_now || rounds >= ss.max_rounds {
-            break (result, verification);
+        let phi = offsets(&tp, &result)?;
+        let done = !options.safe || safe_now || rounds >= ss.max_rounds + stages.len();
+        best = Some(Best {
+            result,
+            verification,
+            phi,
+            subknots: subknots.clone(),
+            trajectory: trajectory.clone(),
+        });
+        if done {
+            break;
         }
-        raise_margins(&mut margins, &verification, ss, outer);
-        if std::env::var("MOTT_DEBUG").is_ok() {
-            let bad_knots = verification
-                .clearance
-                .iter()
-                .flatten()
-                .filter(|&&c| c < ss.target)
-                .count();
-            let bad_segs = verification
-                .certified
-                .iter()
-                .flatten()
-                .filter(|&&c| !c)
-                .count();
-            let maxm = margins.iter().flatten().copied().fold(0.0, f64::max);
-            eprintln!(
-                "round {round}: {} it, min knot {:.3e}, min seg {:.3e}, {bad_knots} knots < target, {bad_segs} segments uncertified, max margin {maxm:.3e}",
-                result.details().iterations,
-                verification.min_knot(),
-                verification.min_overall()
-            );
-        }
-        tp.set_margins(&margins)?;
-        tp.set_hard(true)?;
+        let Best {
+            result,
+            verification,
+            ..
+        } = best.as_ref().expect("just set");
+        let added = repair(
+            &mut margins,
+            &mut subknots,
+            verification,
+            ss,
+            options.outer_sets,
+        );
         let mut x = result.x().to_vec();
-        for k in &tp.knots {
+        for k in tp.knots.iter().chain(&tp.between) {
             for s in k.slacks.iter() {
                 x[s.index()] = 0.0;
             }
         }
-        let all = tp.prog.decision_variables();
-        tp.prog.set_initial_guess(&all, &x)?;
-    };
+        if added {
+            // New constraints: a new program, started at this trajectory
+            // (its MOTT unknowns re-solved there), hard from the start.
+            tp = TrajectoryProgram::build(
+                scene,
+                &model,
+                &bodies,
+                &ProgramSpec {
+                    method: options.method,
+                    margins: &margins,
+                    elastic: options.elastic,
+                    guess: Some(&trajectory),
+                    subknots: &subknots,
+                },
+            )?;
+            tp.set_hard(true)?;
+            previous = None;
+        } else {
+            tp.subknots.clone_from(&subknots);
+            tp.set_margins(&margins)?;
+            tp.set_hard(true)?;
+            let all = tp.prog.decision_variables();
+            tp.prog.set_initial_guess(&all, &x)?;
+            previous = Some(result.clone());
+        }
+    }
 
-    let trajectory = trajectory_of(&tp, &result);
-    let phi = offsets(&tp, &result)?;
+    let Best {
+        result,
+        verification,
+        phi,
+        subknots,
+        trajectory,
+    } = match best {
+        Some(b) => b,
+        None => {
+            // Not even the first round solved: report its last iterate.
+            let result = last_failure.clone().expect("a round ran");
+            let trajectory = trajectory_of(&tp, &result);
+            let verification = verify(scene, &trajectory)?;
+            let phi = offsets(&tp, &result)?;
+            Best {
+                result,
+                verification,
+                phi,
+                subknots,
+                trajectory,
+            }
+        }
+    };
     let safe_ok = !options.safe || verification.is_safe();
     let success = result.is_success() && safe_ok;
     let failure = if !result.is_success() {
         result.failure_reason()
     } else if !safe_ok {
-        Some(format!(
-            "the exact clearance is not certified non-negative after {rounds} round(s): minimum {:.3e} m",
-            verification.min_overall()
-        ))
+        Some(match &last_failure {
+            Some(f) => format!(
+                "a repair round failed ({}); the last solved round is not certified: minimum exact clearance {:.3e} m",
+                f.failure_reason().unwrap_or_default(),
+                verification.min_overall()
+            ),
+            None => format!(
+                "the exact clearance is not certified non-negative after {rounds} round(s): minimum {:.3e} m",
+                verification.min_overall()
+            ),
+        })
     } else {
         None
     };
@@ -435,61 +576,75 @@ pub fn solve(
         report,
         verification,
         result,
+        subknots,
     })
 }
 
-/// The continuation stages before the scene's own smoothing and rho
-/// (experimental: `MOTT_CONT=paper:1,one-sided:2`).
-fn continuation_stages() -> Vec<(mott_geometry::Smoothing, u32)> {
-    let Ok(spec) = std::env::var("MOTT_CONT") else {
-        return Vec::new();
-    };
-    spec.split(',')
-        .filter_map(|item| {
-            let (sm, rho) = item.split_once(':')?;
-            let sm = if sm == "paper" {
-                mott_geometry::Smoothing::Paper
-            } else {
-                mott_geometry::Smoothing::OneSided
-            };
-            Some((sm, rho.parse().ok()?))
-        })
-        .collect()
+/// A round that solved, with what the report needs of it.
+struct Best {
+    result: MathematicalProgramResult,
+    verification: Verification,
+    phi: Vec<Vec<f64>>,
+    subknots: Vec<SubKnot>,
+    trajectory: Vec<Vec<f64>>,
 }
 
-/// Raises the margins where the exact verification found too little room.
-///
-/// With outer sets (`outer`) a knot cannot be too close once the offsets
-/// are hard, so only the segments count; with inner sets a knot below
-/// `target` has its margin raised by the deficit. A segment that is not
-/// certified raises the margins of its interior end knots by its deficit
-/// below `target` plus half its dip below the lower of its end knots: the
-/// part of the clearance the motion between the knots eats.
-fn raise_margins(margins: &mut [Vec<f64>], v: &Verification, s: &SafeSettings, outer: bool) {
+/// The repair of the safe mode (module docs, step 3). Returns true when a
+/// sub-knot was added (the program must be rebuilt).
+fn repair(
+    margins: &mut [Vec<f64>],
+    subknots: &mut Vec<SubKnot>,
+    v: &Verification,
+    s: &SafeSettings,
+    outer: bool,
+) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
-    let interior = |t: usize| t > 0 && t < last;
+    let mut added = false;
     for (p, m) in margins.iter_mut().enumerate() {
         if !outer {
-            for t in 0..=last {
-                let c = v.clearance[p][t];
-                if interior(t) && c < s.target {
-                    m[t] += s.target - c + s.step;
+            for (mt, &c) in m.iter_mut().zip(&v.clearance[p]).take(last).skip(1) {
+                if c < s.target {
+                    *mt += s.target - c + s.step + 0.5 * *mt;
                 }
             }
         }
         for t in 0..last {
-            if !v.certified[p][t] {
-                let seg = v.segment_min[p][t];
-                let dip = (v.clearance[p][t].min(v.clearance[p][t + 1]) - seg).max(0.0);
-                let raise = (s.target - seg).max(0.0) + 0.5 * dip + s.step;
-                for k in [t, t + 1] {
-                    if interior(k) {
-                        m[k] += raise;
+            if v.certified[p][t] {
+                continue;
+            }
+            let seg = v.segment_min[p][t];
+            let raise = (s.target - seg).max(0.0) + s.step;
+            let mut here: Vec<&mut SubKnot> = subknots
+                .iter_mut()
+                .filter(|k| k.pair == p && k.segment == t)
+                .collect();
+            if here.is_empty() {
+                // Sub-knots at the sampled minimum and spread over the
+                // segment, so that one round covers it.
+                let margin = m[t].max(m[t + 1]) + raise;
+                let mut at = vec![v.segment_argmin[p][t].clamp(0.05, 0.95)];
+                for f in [0.25, 0.5, 0.75] {
+                    if at.iter().all(|a| (a - f).abs() >= 0.1) {
+                        at.push(f);
                     }
+                }
+                for s in at {
+                    subknots.push(SubKnot {
+                        segment: t,
+                        s,
+                        pair: p,
+                        margin,
+                    });
+                }
+                added = true;
+            } else {
+                for k in here.iter_mut() {
+                    k.margin += raise + 0.5 * k.margin;
                 }
             }
         }
     }
+    added
 }
 
 /// The configuration at every knot.

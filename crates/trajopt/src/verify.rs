@@ -38,6 +38,9 @@ pub struct Verification {
     pub segment_min: Vec<Vec<f64>>,
     /// `certified[p][t]`: segment `t -> t + 1` is proven free for pair `p`.
     pub certified: Vec<Vec<bool>>,
+    /// `segment_argmin[p][t]`: the fraction `s` of segment `t -> t + 1` at
+    /// which the smallest distance was sampled.
+    pub segment_argmin: Vec<Vec<f64>>,
 }
 
 impl Verification {
@@ -121,6 +124,7 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
         clearance: vec![vec![0.0; knots]; np],
         segment_min: vec![vec![f64::INFINITY; knots.saturating_sub(1)]; np],
         certified: vec![vec![false; knots.saturating_sub(1)]; np],
+        segment_argmin: vec![vec![0.0; knots.saturating_sub(1)]; np],
     };
     let dist = |a: usize, b: usize, pa: &Pose, pb: &Pose| -> Result<f64, TrajoptError> {
         polytope_distance(&scene.bodies[a].polytope, pa, &scene.bodies[b].polytope, pb)
@@ -136,8 +140,8 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
             })
     };
     for (p, &(a, b)) in scene.pairs.iter().enumerate() {
-        for t in 0..knots {
-            v.clearance[p][t] = dist(a, b, &poses[t][a], &poses[t][b])?;
+        for (t, pt) in poses.iter().enumerate() {
+            v.clearance[p][t] = dist(a, b, &pt[a], &pt[b])?;
         }
     }
     let mut q = vec![0.0; scene.num_variables()];
@@ -148,6 +152,7 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
                 + speed_bound(&scene.model, scene, b, radii[b], q0, q1);
             let (mut s, mut d) = (0.0, v.clearance[p][t]);
             let mut min = d.min(v.clearance[p][t + 1]);
+            let mut argmin = if d <= v.clearance[p][t + 1] { 0.0 } else { 1.0 };
             let mut certified = false;
             for _ in 0..MAX_ADVANCEMENT_STEPS {
                 if d <= CONTACT_TOLERANCE {
@@ -167,9 +172,13 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
                 }
                 let ps = scene.body_poses(&q)?;
                 d = dist(a, b, &ps[a], &ps[b])?;
-                min = min.min(d);
+                if d < min {
+                    min = d;
+                    argmin = s;
+                }
             }
             v.segment_min[p][t] = min;
+            v.segment_argmin[p][t] = argmin;
             v.certified[p][t] = certified;
         }
     }

@@ -32,7 +32,7 @@ fn model() -> Model {
         "j2",
         "l1",
         "l2",
-        Transform::from_xyz_rpy([0.0, 0.0, 0.4], [-1.5707963, 0.0, 0.0]),
+        Transform::from_xyz_rpy([0.0, 0.0, 0.4], [-std::f64::consts::FRAC_PI_2, 0.0, 0.0]),
         Vector3::new(0.3, 0.5, 0.8).normalize(),
         lim,
     ));
@@ -294,6 +294,86 @@ fn reduced_mott_derivatives() {
         assert!(
             he < 1e-5,
             "Hessian error {he} at {:?}",
+            r.worst_hessian_entry
+        );
+    }
+}
+
+/// A knot evaluator seen between two knots: chain rule of the
+/// interpolation, for the three knot evaluators.
+#[test]
+fn interpolated_derivatives() {
+    use mott_program::Evaluator;
+    use mott_trajopt::interpolated::Interpolated;
+    use mott_trajopt::{KnotDcol, KnotMottReduced};
+    let m = Arc::new(model());
+    let s = Smoothing::Paper;
+    let bodies = Arc::new(vec![
+        body(&m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
+        body(
+            &m,
+            "arm",
+            "l3",
+            [0.05, 0.08, 0.12],
+            [0.02, -0.01, 0.05],
+            2,
+            s,
+        ),
+        body(&m, "post", "post", [0.1, 0.1, 0.5], [0.0, 0.0, 0.5], 3, s),
+    ]);
+    let pairs = [(0, 1), (0, 2), (2, 1)];
+    let nq = m.num_variables();
+    let q0 = vec![0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
+    let q1 = vec![0.9, 0.3, 0.35, 0.0, -0.1, 0.2, 0.3, -0.2, 0.1];
+    let inners: Vec<(Arc<dyn Evaluator>, usize)> = vec![
+        (
+            Arc::new(KnotMott::new(
+                m.clone(),
+                bodies.clone(),
+                &pairs,
+                MottForm::Full,
+            )),
+            36,
+        ),
+        (
+            Arc::new(KnotDcol::new(m.clone(), bodies.clone(), &pairs)),
+            0,
+        ),
+        (
+            Arc::new(KnotMottReduced::new(
+                m.clone(),
+                bodies.clone(),
+                &pairs,
+                false,
+            )),
+            0,
+        ),
+    ];
+    for (inner, nrest) in inners {
+        let ev = Interpolated::new(inner.clone(), nq, 0.3);
+        let mut x: Vec<f64> = q0.iter().chain(&q1).copied().collect();
+        // Unknowns of the MOTT evaluator: the static solutions at q(0.3).
+        if nrest > 0 {
+            let q: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| 0.7 * a + 0.3 * b).collect();
+            let mut xi = q.clone();
+            xi.extend((0..nrest).map(|k| match k % 12 {
+                0..=5 => 0.03,
+                6 => 1.0,
+                9 => 0.1,
+                10 | 11 => 1.0,
+                _ => 0.0,
+            }));
+            x.extend_from_slice(&xi[nq..]);
+        }
+        let lambda: Vec<f64> = (0..ev.num_outputs())
+            .map(|k| 0.5 + 0.1 * k as f64)
+            .collect();
+        let r = check_derivatives(&ev, &x, &lambda).unwrap();
+        assert!(r.max_jacobian_error < 1e-6, "{}", r.max_jacobian_error);
+        assert!(
+            r.max_hessian_error.unwrap() < 1e-5,
+            "{:?} at {:?}",
+            r.max_hessian_error,
             r.worst_hessian_entry
         );
     }

@@ -1,0 +1,152 @@
+//! A collision evaluator at a configuration between two knots.
+//!
+//! Wraps an evaluator whose inputs start with a configuration `q` (the
+//! knot evaluators of [`crate::mott_constraint`], [`crate::dcol_constraint`],
+//! [`crate::reduced_constraint`]) so that it sees
+//! `q(s) = (1 - s) q^t + s q^{t+1}`: its inputs become
+//! `[q^t, q^{t+1}, rest]`. By the chain rule the Jacobian columns of `q^t`
+//! are `(1 - s)` times those of `q`, those of `q^{t+1}` are `s` times, and
+//! the Hessian blocks scale by `(1 - s)^2`, `s (1 - s)`, `s^2` (`q`-`q`) and
+//! `(1 - s)`, `s` (`q`-rest). The safe mode adds such constraints where the
+//! motion between two knots brings bodies into contact.
+
+use mott_program::{EvalError, Evaluator};
+use std::sync::{Arc, Mutex};
+
+/// `inner` evaluated at `(1 - s) q0 + s q1`. See the module docs.
+pub struct Interpolated {
+    inner: Arc<dyn Evaluator>,
+    nq: usize,
+    s: f64,
+    jac: Vec<(usize, usize)>,
+    /// For each entry of `jac`: the inner entry and the factor.
+    jac_map: Vec<(usize, f64)>,
+    hess: Vec<(usize, usize)>,
+    /// For each inner Hessian entry: the outer slots and factors.
+    hess_map: Vec<Vec<(usize, f64)>>,
+    scratch: Mutex<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Interpolated {
+    /// `inner` (whose first `nq` inputs are a configuration) at fraction
+    /// `s` in `[0, 1]` of a segment.
+    pub fn new(inner: Arc<dyn Evaluator>, nq: usize, s: f64) -> Self {
+        let map_col = |c: usize| -> Vec<(usize, f64)> {
+            if c < nq {
+                vec![(c, 1.0 - s), (nq + c, s)]
+            } else {
+                vec![(c + nq, 1.0)]
+            }
+        };
+        let mut jac = Vec::new();
+        let mut jac_map = Vec::new();
+        for (k, &(r, c)) in inner.jacobian_sparsity().iter().enumerate() {
+            for (cc, f) in map_col(c) {
+                jac.push((r, cc));
+                jac_map.push((k, f));
+            }
+        }
+        let inner_hess = inner.hessian_sparsity().unwrap_or_default();
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        let mut per_inner: Vec<Vec<((usize, usize), f64)>> = Vec::new();
+        for &(r, c) in &inner_hess {
+            let mut out = Vec::new();
+            // The outer Hessian is A^T H A. An off-diagonal inner entry
+            // (r > c) maps to every pair of images (the images of distinct
+            // inner inputs are distinct); a diagonal one to the lower
+            // triangle of its images' pairs.
+            for (rr, fr) in map_col(r) {
+                for (cc, fc) in map_col(c) {
+                    if r == c && rr < cc {
+                        continue;
+                    }
+                    let e = if rr >= cc { (rr, cc) } else { (cc, rr) };
+                    out.push((e, fr * fc));
+                    entries.push(e);
+                }
+            }
+            per_inner.push(out);
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        let hess_map = per_inner
+            .into_iter()
+            .map(|v| {
+                v.into_iter()
+                    .map(|(e, f)| (entries.binary_search(&e).expect("in pattern"), f))
+                    .collect()
+            })
+            .collect();
+        let n_inner = inner.num_inputs();
+        let m = inner.num_outputs();
+        Self {
+            inner,
+            nq,
+            s,
+            jac,
+            jac_map,
+            hess: entries,
+            hess_map,
+            scratch: Mutex::new((vec![0.0; n_inner], vec![0.0; m.max(1)])),
+        }
+    }
+
+    fn inner_x(&self, x: &[f64], out: &mut [f64]) {
+        let nq = self.nq;
+        for k in 0..nq {
+            out[k] = (1.0 - self.s) * x[k] + self.s * x[nq + k];
+        }
+        out[nq..].copy_from_slice(&x[2 * nq..]);
+    }
+}
+
+impl Evaluator for Interpolated {
+    fn num_inputs(&self) -> usize {
+        self.inner.num_inputs() + self.nq
+    }
+
+    fn num_outputs(&self) -> usize {
+        self.inner.num_outputs()
+    }
+
+    fn jacobian_sparsity(&self) -> Vec<(usize, usize)> {
+        self.jac.clone()
+    }
+
+    fn hessian_sparsity(&self) -> Option<Vec<(usize, usize)>> {
+        self.inner.hessian_sparsity().map(|_| self.hess.clone())
+    }
+
+    fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        self.inner_x(x, &mut g.0);
+        self.inner.eval(&g.0, y)
+    }
+
+    fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let (xi, _) = &mut *g;
+        self.inner_x(x, xi);
+        let mut inner_values = vec![0.0; self.inner.jacobian_sparsity().len()];
+        self.inner.jacobian(xi, &mut inner_values)?;
+        for (v, &(k, f)) in values.iter_mut().zip(&self.jac_map) {
+            *v = f * inner_values[k];
+        }
+        Ok(())
+    }
+
+    fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let (xi, _) = &mut *g;
+        self.inner_x(x, xi);
+        let mut inner_values = vec![0.0; self.hess_map.len()];
+        self.inner.hessian(xi, lambda, &mut inner_values)?;
+        values.fill(0.0);
+        for (v, slots) in inner_values.iter().zip(&self.hess_map) {
+            for &(slot, f) in slots {
+                values[slot] += f * v;
+            }
+        }
+        Ok(())
+    }
+}
