@@ -19,11 +19,7 @@ pub const PAPER_TABLE: [(&str, f64, f64); 4] = [
 
 /// A loader that knows the bundled URDF models.
 pub fn loader() -> SceneLoader {
-    let mut l = SceneLoader::new().model_dir(bundled::MODELS_DIR);
-    for (name, text) in bundled::MODELS {
-        l = l.bundled_model(*name, *text);
-    }
-    l
+    bundled::scene_loader()
 }
 
 /// Loads `arg`: an existing file, else a bundled scene by name.

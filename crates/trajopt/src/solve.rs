@@ -156,6 +156,9 @@ pub struct SolveOptions {
     /// Elastic mode: the price of a unit of violated offset in the first
     /// round (see [`crate::problem`]); `None` for hard bounds.
     pub elastic: Option<f64>,
+    /// The start: one configuration per knot (`None`: the straight line
+    /// from start to goal, the paper's convention).
+    pub initial_guess: Option<Vec<Vec<f64>>>,
     /// Continuation stages solved before the scene's own bodies (`None`:
     /// [`default_continuation`] of the method).
     pub continuation: Option<Vec<Stage>>,
@@ -177,9 +180,16 @@ impl Default for SolveOptions {
             curvature_floor: crate::problem::CURVATURE_FLOOR,
             outer_sets: false,
             elastic: Some(1e3),
+            initial_guess: None,
             continuation: None,
+            // Stop at an acceptable point after 15 iterations without
+            // progress to `tol`: the minimum-scaling baseline is not
+            // differentiable where its LP's active set changes, and never
+            // reaches a tight tolerance (measured: the iteration limit with
+            // the optimal cost on a one-pair scene).
             interior_point: InteriorPointSettings {
                 tol: 1e-6,
+                acceptable_tol: 1e-2,
                 constr_viol_tol: 1e-8,
                 max_iter: 1000,
                 ..Default::default()
@@ -195,7 +205,10 @@ impl Default for SolveOptions {
             // estimate gives the MOTT rows large multipliers whose curvature
             // terms then force large Hessian regularization (measured:
             // 36 -> 20 iterations on a collision-free freebody variant).
-            ipopt_options: vec![("constr_mult_init_max".into(), 0.0.into())],
+            ipopt_options: vec![
+                ("constr_mult_init_max".into(), 0.0.into()),
+                ("acceptable_tol".into(), 1e-2.into()),
+            ],
         }
     }
 }
@@ -220,6 +233,11 @@ impl SolveOptions {
         if let Some(w) = self.elastic {
             if !(w > 0.0 && w.is_finite()) {
                 return bad("elastic", format!("must be positive, got {w}"));
+            }
+        }
+        if let Some(g) = &self.initial_guess {
+            if g.iter().flatten().any(|v| !v.is_finite()) {
+                return bad("initial_guess", "has a NaN or an infinity".into());
             }
         }
         for st in self.continuation.iter().flatten() {
@@ -364,7 +382,7 @@ pub fn solve(
         .continuation
         .clone()
         .unwrap_or_else(|| default_continuation(options.method));
-    let mut guess: Option<Vec<Vec<f64>>> = None;
+    let mut guess: Option<Vec<Vec<f64>>> = options.initial_guess.clone();
     for stage in &stages {
         let mut sc = scene.clone();
         if let Some(sm) = stage.smoothing {

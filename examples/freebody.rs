@@ -1,0 +1,16 @@
+//! Solves the `freebody` scene of `scenes/freebody.json` (see `../shared/spec/scenes.md`)
+//! in safe mode with the MOTT conditions, and prints a summary.
+//!
+//! Run: `cargo run --release --example freebody [OUT_DIR]`; with `OUT_DIR` it
+//! also writes `result.json`, `filmstrip.png`, `convergence.png` and
+//! `viewer.html` there.
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let out = std::env::args().nth(1).map(std::path::PathBuf::from);
+    let report = mott::run_example("freebody", out.as_deref())?;
+    if report.success {
+        Ok(())
+    } else {
+        Err("not solved".into())
+    }
+}
