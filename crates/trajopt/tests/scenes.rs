@@ -62,7 +62,7 @@ fn straight_line_worst(scene: &Scene, samples: usize) -> Vec<f64> {
 fn freebody_matches_the_spec() {
     let s = load("freebody");
     assert_eq!(s.name, "freebody");
-    assert_eq!((s.knots, s.rho, s.smoothing), (20, 3, Smoothing::Paper));
+    assert_eq!((s.knots, s.rho, s.smoothing), (20, 3, Smoothing::OneSided));
     assert_eq!(s.bodies.len(), 2);
     assert!(s.bodies.iter().all(|b| b.kind == BodyKind::Free));
     assert_eq!(s.pairs, vec![(0, 1)]);
@@ -1218,6 +1218,9 @@ fn mutate(text: &str, rng: &mut Mix) -> String {
         "1e-9",
     ];
     let bytes = text.as_bytes();
+    if bytes.is_empty() {
+        return String::new();
+    }
     match rng.below(5) {
         0 | 1 => {
             // Replace the k-th number.

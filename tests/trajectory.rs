@@ -1,0 +1,167 @@
+//! Trajectory solves of the shipped scenes, verified on the exact bodies,
+//! and the methods compared on a simple scene.
+//!
+//! The scenes are those of `scenes/` (the paper's numbers,
+//! `../shared/spec/scenes.md`); every solve runs in safe mode, whose success
+//! means the exact polytopes are certified apart at the knots and between
+//! them (conservative advancement).
+
+use mott::bundled::load_scene;
+use mott::trajopt::scene::{Scene, SceneLoader};
+use mott::trajopt::{Backend, Method, SolveOptions, SolveOutcome, solve};
+
+fn run(scene: &Scene, options: &SolveOptions) -> SolveOutcome {
+    solve(scene, options, &mut |_| {}).expect("the solve runs")
+}
+
+/// What every successful safe solve must satisfy.
+fn check_safe(o: &SolveOutcome, scene: &Scene) {
+    let r = &o.report;
+    assert!(r.success, "{}: {:?}", r.scene, r.failure);
+    assert!(o.verification.is_safe());
+    assert!(r.min_exact_clearance >= 0.0, "{}", r.min_exact_clearance);
+    assert_eq!(r.trajectory.len(), scene.knots);
+    assert_eq!(r.trajectory[0], scene.start, "start fixed");
+    assert_eq!(r.trajectory[scene.knots - 1], scene.goal, "goal fixed");
+    // Velocity limits hold between consecutive knots.
+    for w in r.trajectory.windows(2) {
+        for (k, (a, b)) in w[0].iter().zip(&w[1]).enumerate() {
+            assert!(
+                (b - a).abs() <= scene.step_limits[k] * (1.0 + 1e-6) + 1e-9,
+                "{} step {k}",
+                r.scene
+            );
+        }
+    }
+    // The reported clearances are the exact ones, recomputed here.
+    for (t, q) in r.trajectory.iter().enumerate() {
+        let c = scene.exact_clearances(q).unwrap();
+        for (p, pair) in r.pairs.iter().enumerate() {
+            assert!((pair.clearance[t] - c[p]).abs() < 1e-9);
+            assert!(c[p] > 0.0, "{} knot {t} pair {}", r.scene, pair.name);
+        }
+    }
+    // The report survives its JSON round trip (NaN offsets at the ends).
+    let text = serde_json::to_string(r).unwrap();
+    let back = mott::trajopt::SolveReport::from_json(&text).unwrap();
+    assert_eq!(back.trajectory, r.trajectory);
+}
+
+#[test]
+fn freebody_is_solved_safely() {
+    let scene = load_scene("freebody").unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+    // The boxes swap places: they had to go around each other.
+    assert!(o.report.cost > 20.84, "{}", o.report.cost);
+}
+
+#[test]
+fn drone_is_solved_safely() {
+    let scene = load_scene("drone").unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+}
+
+#[test]
+fn dual_arm_is_solved_safely() {
+    let scene = load_scene("dual_arm").unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+}
+
+#[test]
+fn dual_arm_bilevel_is_solved_safely() {
+    let scene = load_scene("dual_arm").unwrap();
+    let options = SolveOptions {
+        method: Method::MottBilevel,
+        ..Default::default()
+    };
+    check_safe(&run(&scene, &options), &scene);
+}
+
+/// A box passes a post that its straight line clips.
+fn simple_scene() -> Scene {
+    let text = r#"{
+      "format": 1, "name": "simple", "knots": 12, "rho": 3, "smoothing": "one-sided",
+      "limits": {"dlin": 0.3, "dang": 0.3},
+      "bodies": [
+        {"name": "mover", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+         "start": [-1.0, 0.15, 0, 0, 0, 0], "goal": [1.0, 0.15, 0, 0, 0, 0]},
+        {"name": "post", "kind": "static", "shape": {"box": [0.1, 0.1, 0.5]}, "pose": [0, 0, 0, 0, 0, 0]}
+      ],
+      "pairs": [["mover", "post"]]
+    }"#;
+    SceneLoader::new().load_str(text, "<simple>", None).unwrap()
+}
+
+/// The single-level and the bi-level statements of the MOTT conditions are
+/// the same program: they reach the same trajectory. The minimum-scaling
+/// baseline, on the exact polytopes, reaches a close one.
+#[test]
+fn methods_agree_on_a_simple_scene() {
+    let scene = simple_scene();
+    let line = scene.straight_line();
+    assert!(
+        line.iter()
+            .any(|q| scene.exact_clearances(q).unwrap()[0] < 0.0),
+        "the straight line collides"
+    );
+    let unsafe_opts = |method, backend| SolveOptions {
+        method,
+        backend,
+        safe: false,
+        ..Default::default()
+    };
+    let single = run(&scene, &unsafe_opts(Method::Mott, Backend::InteriorPoint)).report;
+    let bilevel = run(
+        &scene,
+        &unsafe_opts(Method::MottBilevel, Backend::InteriorPoint),
+    )
+    .report;
+    let ipopt = run(&scene, &unsafe_opts(Method::Mott, Backend::Ipopt)).report;
+    let dcol = run(&scene, &unsafe_opts(Method::Dcol, Backend::Ipopt)).report;
+    for r in [&single, &bilevel, &ipopt] {
+        assert!(r.success, "{}: {:?}", r.method, r.failure);
+    }
+    let gap = |a: &mott::trajopt::SolveReport, b: &mott::trajopt::SolveReport| {
+        a.trajectory
+            .iter()
+            .flatten()
+            .zip(b.trajectory.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(gap(&single, &bilevel) < 1e-4, "{}", gap(&single, &bilevel));
+    assert!(gap(&single, &ipopt) < 1e-4, "{}", gap(&single, &ipopt));
+    assert!((single.cost - bilevel.cost).abs() < 1e-6);
+    // The baseline keeps the exact boxes apart (scaling >= 1) and pays about
+    // the same detour.
+    assert!(gap(&single, &dcol) < 0.05, "{}", gap(&single, &dcol));
+    assert!(
+        (dcol.cost - single.cost).abs() < 0.01 * single.cost,
+        "{} vs {}",
+        dcol.cost,
+        single.cost
+    );
+    assert!(
+        dcol.min_knot_clearance > -1e-3,
+        "{}",
+        dcol.min_knot_clearance
+    );
+}
+
+/// A solve that cannot succeed still returns its last iterate, its exact
+/// verification and the reason.
+#[test]
+fn a_failed_solve_reports_why() {
+    let scene = simple_scene();
+    let mut options = SolveOptions::default();
+    options.interior_point.max_iter = 3;
+    let r = run(&scene, &options).report;
+    assert!(!r.success);
+    let why = r.failure.as_deref().unwrap_or_default();
+    assert!(why.contains("Maximum_Iterations_Exceeded"), "{why}");
+    assert_eq!(r.trajectory.len(), scene.knots);
+    assert!(r.min_exact_clearance.is_finite());
+}
