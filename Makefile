@@ -25,10 +25,13 @@ deps:
 	@command -v $(CARGO) >/dev/null || { echo "make deps: cargo not found; install Rust from https://rustup.rs"; exit 1; }
 	@scripts/fetch-robot-models.sh
 
-## Build in release mode and run the main job (for now: HS071 on Ipopt and NLopt).
+## Build in release mode and run the main job: the dual-arm scene solved
+## with MOTT constraints in safe mode; the filmstrip, the convergence plot
+## and the interactive viewer go to target/demo.
 demo: deps
-	$(CARGO) build --release --examples --bins
-	$(CARGO) run --release --example hs071
+	$(CARGO) build --release --bins
+	./target/release/mott solve dual_arm --out target/demo
+	@echo "make demo: pictures in target/demo (filmstrip.png, convergence.png); open target/demo/viewer.html in a browser"
 
 ## The whole test suite: formatting, lints, unit, integration and doc tests.
 test: deps
@@ -38,9 +41,13 @@ test: deps
 	$(CARGO) test --workspace --doc
 
 ## Benchmarks (release build); figures go to docs/benchmarks.md by hand.
+## The last line is the paper's table: four scenes, three methods, median
+## of three safe solves each.
 bench: deps
 	$(CARGO) bench -p mott-program --bench chain
 	$(CARGO) bench -p mott-kinematics --bench fk
+	$(CARGO) build --release --bins
+	./target/release/mott bench --runs 3
 
 lint:
 	$(CARGO) fmt --all -- --check

@@ -111,3 +111,8 @@ pub fn run_example(
     }
     Ok(r)
 }
+
+/// The code blocks of `README.md`, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -176,7 +176,6 @@ pub(crate) struct TrajectoryProgram {
     pub method: Method,
 }
 
-/// The smoothed collision bodies of a scene.
 /// The default curvature floor of the collision bodies
 /// ([`crate::bodies::BodyShape`]): measured on the paper's scenes, without
 /// it the flat face-to-face contacts of the bookshelf and the drone make
