@@ -162,3 +162,21 @@ fn package_path_from_the_flag_and_from_mott_package_path() {
     json(&mott(&[u, "--no-meshes", "--json"], None));
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    // The reader goes away before `mott` writes (`mott fk ... | head -c0`):
+    // the write fails with a broken pipe, which must not be a panic.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mott"))
+        .args(["fk", MODEL, "--json"])
+        .env_remove("MOTT_PACKAGE_PATH")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run mott");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait for mott");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+}

@@ -122,9 +122,9 @@ pub fn run(args: Args) -> CmdResult {
     }
     bar.finish();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&reports)?);
+        outln!("{}", serde_json::to_string_pretty(&reports)?);
     } else {
-        println!(
+        outln!(
             "{:<10} {:<13} {:>8} {:>10} {:>10} {:>10} {:>6} {:>4} {:>10} {:>12}",
             "scene",
             "method",
@@ -138,9 +138,9 @@ pub fn run(args: Args) -> CmdResult {
             "paper ms"
         );
         for r in rows {
-            println!("{r}");
+            outln!("{r}");
         }
-        println!(
+        outln!(
             "paper: Jaitly et al., IROS 2025, Table II (C++, Drake, SNOPT, i7-1185G7); ours: {} run(s) each",
             args.runs
         );

@@ -105,18 +105,18 @@ pub fn run(args: Args) -> super::CmdResult {
     let model = load(&args)?;
     let q = joint_vector(&model, &args.q)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&fk_json(&model, &q)?)?);
+        outln!("{}", serde_json::to_string_pretty(&fk_json(&model, &q)?)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{}: {} links, {} joint variables",
         model.source(),
         model.num_links(),
         q.len()
     );
-    println!("joint order and values:");
+    outln!("joint order and values:");
     for (name, v) in model.variable_names().iter().zip(&q) {
-        println!("  {name:<28} {v:>10.6}");
+        outln!("  {name:<28} {v:>10.6}");
     }
     let poses = model.forward_kinematics(&q)?;
     let width = model
@@ -126,16 +126,28 @@ pub fn run(args: Args) -> super::CmdResult {
         .max()
         .unwrap_or(4)
         .max(4);
-    println!(
+    outln!(
         "{:<width$}  {:>10} {:>10} {:>10}  {:>10} {:>10} {:>10}",
-        "link", "x", "y", "z", "roll", "pitch", "yaw"
+        "link",
+        "x",
+        "y",
+        "z",
+        "roll",
+        "pitch",
+        "yaw"
     );
     for (link, pose) in model.links().iter().zip(&poses) {
         let t = pose.translation;
         let [r, p, y] = pose.rpy();
-        println!(
+        outln!(
             "{:<width$}  {:>10.6} {:>10.6} {:>10.6}  {:>10.6} {:>10.6} {:>10.6}",
-            link.name, t.x, t.y, t.z, r, p, y
+            link.name,
+            t.x,
+            t.y,
+            t.z,
+            r,
+            p,
+            y
         );
     }
     Ok(())

@@ -54,7 +54,7 @@ pub fn run(args: Args) -> CmdResult {
     };
     let written = mott_viz::write_all(&report, &args.out, &options)?;
     for path in written.paths() {
-        println!("{}", path.display());
+        outln!("{}", path.display());
     }
     Ok(())
 }

@@ -237,9 +237,9 @@ pub fn run(args: Args) -> CmdResult {
     let outcome = solve_with_progress(&scene, &options, &progress, args.common.verbose)?;
     let report = &outcome.report;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(report)?);
+        outln!("{}", serde_json::to_string_pretty(report)?);
     } else {
-        println!("{}", summary(report));
+        outln!("{}", summary(report));
     }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)?;
@@ -249,7 +249,7 @@ pub fn run(args: Args) -> CmdResult {
         )?;
         let written = mott_viz::write_all(report, dir, &mott_viz::RenderOptions::default())?;
         if !args.json {
-            println!(
+            outln!(
                 "  wrote {}/result.json and {}",
                 dir.display(),
                 written

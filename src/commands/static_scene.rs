@@ -64,17 +64,17 @@ pub fn run(args: Args) -> super::CmdResult {
         if args.pairs {
             out.insert("pairs".into(), serde_json::to_value(&report.records)?);
         }
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::Value::Object(out))?
         );
     } else {
-        println!(
+        outln!(
             "static scene: {} pairs from {} (times: mean per pair; errors on non-penetrating pairs)",
             scene.pairs.len().min(args.limit.unwrap_or(usize::MAX)),
             path.display()
         );
-        print!("{}", format_table(&report));
+        out!("{}", format_table(&report));
     }
     Ok(())
 }

@@ -389,15 +389,17 @@ pub fn run(args: Args) -> CmdResult {
             "summaries": summaries,
             "variants": all,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "mott sweep: seed {}, drone obstacles moved <= {} m, dual-arm goal joints moved <= {} rad; safe mode, method mott",
-        args.seed, args.radius, args.joint_spread
+        args.seed,
+        args.radius,
+        args.joint_spread
     );
     for s in &summaries {
-        println!(
+        outln!(
             "\n{}: {}/{} solved ({:.1} %), {} with a colliding straight line",
             s.family,
             s.solved,
@@ -405,7 +407,7 @@ pub fn run(args: Args) -> CmdResult {
             100.0 * s.success_rate,
             s.straight_line_collides
         );
-        println!(
+        outln!(
             "  exact clearance (m): min {:.4}  p5 {:.4}  median {:.4}  max {:.4}  ({} of {} >= 0)",
             s.clearance_m[0],
             s.clearance_m[1],
@@ -414,24 +416,27 @@ pub fn run(args: Args) -> CmdResult {
             s.clearance_nonnegative,
             s.variants
         );
-        println!(
+        outln!(
             "  solve time (ms):     min {:.0}  median {:.0}  p90 {:.0}  max {:.0}",
-            s.time_ms[0], s.time_ms[1], s.time_ms[2], s.time_ms[3]
+            s.time_ms[0],
+            s.time_ms[1],
+            s.time_ms[2],
+            s.time_ms[3]
         );
         if !s.refused.is_empty() {
             let list: Vec<String> = s.refused.iter().map(|(r, n)| format!("{n} {r}")).collect();
-            println!("  refused draws: {}", list.join(", "));
+            outln!("  refused draws: {}", list.join(", "));
         }
         let failures: Vec<&VariantResult> = all
             .iter()
             .filter(|r| r.family == s.family && !r.success)
             .collect();
         if failures.is_empty() {
-            println!("  failures: none");
+            outln!("  failures: none");
         } else {
-            println!("  failures:");
+            outln!("  failures:");
             for f in failures {
-                println!(
+                outln!(
                     "    variant {:>3}: {}  clearance {:.4} m  {:.0} ms  {}",
                     f.index,
                     f.status,
