@@ -577,7 +577,7 @@ fn short_solve(s: &Scene, case: usize) -> String {
 #[test]
 fn random_scene_files_never_panic_and_their_json_agrees() {
     let loader = SceneLoader::new().model_dir(data_dir());
-    let mut rng = Mix(0x5CE7E_0007);
+    let mut rng = Mix(0x0005_CE7E_0007);
     let (mut accepted, mut refused, mut solved) = (0, 0, 0);
     let mut statuses: Vec<String> = Vec::new();
     let started = Instant::now();
