@@ -165,3 +165,34 @@ fn a_failed_solve_reports_why() {
     assert_eq!(r.trajectory.len(), scene.knots);
     assert!(r.min_exact_clearance.is_finite());
 }
+
+/// Without the safe mode, success still means the program's condition
+/// `phi >= margin` holds: an elastic solution that leaves an offset below
+/// its margin (here, a wall too large to go around) is a failure that says
+/// by how much.
+#[test]
+fn an_unsafe_solve_with_violated_offsets_fails() {
+    let text = r#"{
+      "format": 1, "name": "wall", "knots": 8, "rho": 3, "smoothing": "one-sided",
+      "limits": {"dlin": 0.3, "dang": 0.3},
+      "bodies": [
+        {"name": "mover", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+         "start": [-1.0, 0, 0, 0, 0, 0], "goal": [1.0, 0, 0, 0, 0, 0]},
+        {"name": "wall", "kind": "static", "shape": {"box": [0.1, 5.0, 5.0]}, "pose": [0, 0, 0, 0, 0, 0]}
+      ],
+      "pairs": [["mover", "wall"]]
+    }"#;
+    let scene = SceneLoader::new().load_str(text, "<wall>", None).unwrap();
+    for method in [Method::Mott, Method::MottBilevel] {
+        let options = SolveOptions {
+            method,
+            safe: false,
+            ..Default::default()
+        };
+        let r = run(&scene, &options).report;
+        assert!(!r.success, "{}", r.method);
+        let why = r.failure.as_deref().unwrap_or_default();
+        assert!(why.contains("below their margins"), "{}: {why}", r.method);
+        assert!(r.min_knot_clearance < 0.0);
+    }
+}

@@ -174,6 +174,8 @@ pub(crate) struct TrajectoryProgram {
     /// The sub-knots, in the order of `between`.
     pub subknots: Vec<SubKnot>,
     pub method: Method,
+    /// The elastic slacks are fixed at zero (or there are none).
+    hard: bool,
 }
 
 /// The default curvature floor of the collision bodies
@@ -335,7 +337,14 @@ impl TrajectoryProgram {
             between,
             subknots: subknots.to_vec(),
             method,
+            hard: spec.elastic.is_none(),
         })
+    }
+
+    /// True when the offsets' bounds are hard: no elastic slack can be
+    /// positive.
+    pub fn is_hard(&self) -> bool {
+        self.hard
     }
 
     /// Makes the elastic rows hard (slacks fixed at 0) or elastic again.
@@ -346,6 +355,7 @@ impl TrajectoryProgram {
                 self.prog.update_constraint_bounds(b, 0.0, upper)?;
             }
         }
+        self.hard = hard;
         Ok(())
     }
 

@@ -471,13 +471,22 @@ pub fn solve(
             subknots: subknots.len(),
         });
         let phi = offsets(&tp, &result)?;
-        let done = !options.safe || safe_now || rounds >= ss.max_rounds + stages.len();
+        let violation = elastic_violation(&tp, &result);
+        let done = if options.safe {
+            safe_now || rounds >= ss.max_rounds + stages.len()
+        } else {
+            // Without the safe mode the program's own condition decides:
+            // an elastic solution with offsets still below their margins
+            // gets one more round with the slacks fixed at zero.
+            violation <= SLACK_TOLERANCE || tp.is_hard()
+        };
         best = Some(Best {
             result,
             verification,
             phi,
             subknots: subknots.clone(),
             trajectory: trajectory.clone(),
+            violation,
         });
         if done {
             break;
@@ -487,13 +496,14 @@ pub fn solve(
             verification,
             ..
         } = best.as_ref().expect("just set");
-        let added = repair(
-            &mut margins,
-            &mut subknots,
-            verification,
-            ss,
-            options.outer_sets,
-        );
+        let added = options.safe
+            && repair(
+                &mut margins,
+                &mut subknots,
+                verification,
+                ss,
+                options.outer_sets,
+            );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
             for s in k.slacks.iter() {
@@ -533,6 +543,7 @@ pub fn solve(
         phi,
         subknots,
         trajectory,
+        violation,
     } = match best {
         Some(b) => b,
         None => {
@@ -541,19 +552,37 @@ pub fn solve(
             let trajectory = trajectory_of(&tp, &result);
             let verification = verify(scene, &trajectory)?;
             let phi = offsets(&tp, &result)?;
+            let violation = elastic_violation(&tp, &result);
             Best {
                 result,
                 verification,
                 phi,
                 subknots,
                 trajectory,
+                violation,
             }
         }
     };
-    let safe_ok = !options.safe || verification.is_safe();
+    // Safe mode: the exact verification decides. Otherwise the program's
+    // own condition `phi >= margin` must hold (no elastic slack left).
+    let safe_ok = if options.safe {
+        verification.is_safe()
+    } else {
+        violation <= SLACK_TOLERANCE
+    };
     let success = result.is_success() && safe_ok;
     let failure = if !result.is_success() {
         result.failure_reason()
+    } else if !options.safe && !safe_ok {
+        Some(match &last_failure {
+            Some(f) => format!(
+                "the elastic solution leaves offsets below their margins by up to {violation:.3e} m, and the round with the slacks fixed at zero failed ({})",
+                f.failure_reason().unwrap_or_default()
+            ),
+            None => format!(
+                "the offsets stay below their margins by up to {violation:.3e} m (elastic slack)"
+            ),
+        })
     } else if !safe_ok {
         Some(match &last_failure {
             Some(f) => format!(
@@ -605,6 +634,22 @@ struct Best {
     phi: Vec<Vec<f64>>,
     subknots: Vec<SubKnot>,
     trajectory: Vec<Vec<f64>>,
+    /// The largest elastic slack (m): how far an offset is below its margin.
+    violation: f64,
+}
+
+/// Elastic slacks up to this are zero (m): the solver's own feasibility
+/// tolerance.
+const SLACK_TOLERANCE: f64 = 1e-6;
+
+/// The largest elastic slack of a solution (0 for hard programs).
+fn elastic_violation(tp: &TrajectoryProgram, result: &MathematicalProgramResult) -> f64 {
+    tp.knots
+        .iter()
+        .chain(&tp.between)
+        .flat_map(|k| k.slacks.iter())
+        .map(|s| result.x()[s.index()])
+        .fold(0.0, f64::max)
 }
 
 /// The repair of the safe mode (module docs, step 3). Returns true when a
