@@ -1,0 +1,227 @@
+//! The `mott` command line on bad input and failed solves (issue 7): exit
+//! status 0 for success, 1 for an error or an unsolved scene (with one
+//! `mott: error: ...` line on stderr that says what and where), 2 for a
+//! command line that does not parse (clap's usage message); never a
+//! panic, never a silent failure.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn mott(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mott"))
+        .args(args)
+        .env_remove("MOTT_PACKAGE_PATH")
+        .output()
+        .expect("run mott")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Exit status 1 and an error line containing every needle.
+fn fails_with(args: &[&str], needles: &[&str]) -> String {
+    let o = mott(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("mott: error: "))
+        .unwrap_or_else(|| panic!("{args:?}: no error line in {err}"));
+    for n in needles {
+        assert!(line.contains(n), "{args:?}: `{n}` not in `{line}`");
+    }
+    line.to_owned()
+}
+
+fn temp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mott-rel-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const WALL: &str = r#"{"format": 1, "name": "wall", "knots": 6, "rho": 3,
+  "limits": {"dlin": 0.25, "dang": 0.3},
+  "bodies": [
+    {"name": "box", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+     "start": [-0.5, 0, 0, 0, 0, 0], "goal": [0.5, 0, 0, 0, 0, 0]},
+    {"name": "wall", "kind": "static", "shape": {"box": [0.05, 5, 5]}, "pose": [0, 0, 0, 0, 0, 0]}],
+  "pairs": [["box", "wall"]]}"#;
+
+#[test]
+fn usage_errors_exit_with_2() {
+    for args in [
+        &[][..],
+        &["solve"][..],
+        &["solve", "freebody", "--no-such-flag"][..],
+        &["solve", "freebody", "--knots", "many"][..],
+        &["solve", "freebody", "--method", "teleport"][..],
+        &["frobnicate"][..],
+        &["sweep", "--drone", "-3"][..],
+        &["solve", "freebody", "--backend", "cplex"][..],
+    ] {
+        let o = mott(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains("Usage:") || err.contains("error:"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let o = mott(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("sweep"), "{}", stdout(&o));
+}
+
+#[test]
+fn bad_scenes_exit_with_1_and_say_where() {
+    fails_with(
+        &["solve", "no_such_scene"],
+        &["no scene file `no_such_scene` and no bundled scene of that name (bundled: "],
+    );
+    let bad = temp("syntax.json", "{\n  \"format\": 1,\n  \"name\": \"x\",,\n}");
+    fails_with(
+        &["solve", bad.to_str().unwrap()],
+        &["syntax.json:3:15: invalid JSON"],
+    );
+    let unknown = temp(
+        "unknown.json",
+        &WALL.replace("\"rho\": 3", "\"rho\": 3, \"speed\": 2"),
+    );
+    fails_with(
+        &["solve", unknown.to_str().unwrap()],
+        &["unknown.json:1:", "speed: unknown field `speed`"],
+    );
+    let flat = temp(
+        "flat.json",
+        &WALL.replace("[0.1, 0.1, 0.1]", "[0.1, 0.0, 0.1]"),
+    );
+    fails_with(
+        &["solve", flat.to_str().unwrap()],
+        &[
+            "flat.json: bodies[0].shape: body `box`: invalid shape: invalid parameter: box half-extent 1 is 0",
+        ],
+    );
+    let pair = temp(
+        "pair.json",
+        &WALL.replace("[\"box\", \"wall\"]", "[\"box\", \"door\"]"),
+    );
+    fails_with(
+        &["solve", pair.to_str().unwrap()],
+        &["pairs[0][1]: there is no body or group named `door` (known: "],
+    );
+    let hit = temp(
+        "hit.json",
+        &WALL.replace("[0.5, 0, 0, 0, 0, 0]", "[0.02, 0, 0, 0, 0, 0]"),
+    );
+    fails_with(
+        &["solve", hit.to_str().unwrap()],
+        &["the goal is in collision: bodies `box` and `wall` penetrate by"],
+    );
+    fails_with(
+        &["solve", "freebody", "--knots", "2"],
+        &["<bundled:freebody>: knots: 2 knots"],
+    );
+    fails_with(
+        &["solve", "freebody", "--knots", "5"],
+        &["the goal is unreachable: coordinate `a.x`"],
+    );
+    fails_with(
+        &["solve", "freebody", "--rho", "0"],
+        &["<bundled:freebody>: rho: 0"],
+    );
+}
+
+#[test]
+fn an_unsolved_scene_exits_with_1_after_printing_its_report() {
+    let wall = temp("wall.json", WALL);
+    let path = wall.to_str().unwrap();
+    let o = mott(&["solve", path, "--quiet", "--elastic", "0"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("FAILED (InfeasibleConstraints)"), "{out}");
+    assert!(out.contains("Infeasible_Problem_Detected"), "{out}");
+    assert!(
+        stderr(&o).contains("mott: error: wall was not solved"),
+        "{}",
+        stderr(&o)
+    );
+    // With --json the report is on stdout, with its status and reason.
+    let o = mott(&["solve", path, "--json", "--elastic", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).expect("a JSON report");
+    assert_eq!(report["success"], false);
+    assert_eq!(report["status"], "InfeasibleConstraints");
+    assert!(report["failure"].as_str().unwrap().contains("violated"));
+    assert!(report["min_exact_clearance"].as_f64().unwrap() < 0.0);
+}
+
+#[test]
+fn other_commands_on_bad_input() {
+    fails_with(
+        &[
+            "render",
+            "/nonexistent/result.json",
+            "--out",
+            "/tmp/mott-rel-cli-out",
+        ],
+        &["reading /nonexistent/result.json: No such file or directory"],
+    );
+    let bad = temp("result.json", "{\"scene\": \"x\",\n \"method\": 3}");
+    fails_with(
+        &[
+            "render",
+            bad.to_str().unwrap(),
+            "--out",
+            "/tmp/mott-rel-cli-out",
+        ],
+        &["result.json: bad report JSON"],
+    );
+    fails_with(
+        &["fk", "/nonexistent/robot.urdf"],
+        &["cannot read URDF file /nonexistent/robot.urdf"],
+    );
+    let urdf = temp("r.urdf", "<robot name=\"x\"><link name=\"a\"></robot>");
+    fails_with(
+        &["fk", urdf.to_str().unwrap()],
+        &["malformed URDF", "r.urdf"],
+    );
+    fails_with(
+        &[
+            "fk",
+            "dual_panda",
+            "--q",
+            "1,2,3,4,5,6,7,8,9,10,11,12,13,14,15",
+        ],
+        &["15 joint values given"],
+    );
+    fails_with(
+        &["static", "--scene", "/nonexistent/static.json"],
+        &["/nonexistent/static.json"],
+    );
+    fails_with(
+        &["sweep", "--radius", "-1"],
+        &["--radius must be >= 0, got -1"],
+    );
+    fails_with(
+        &["sweep", "--joint-spread", "NaN"],
+        &["--joint-spread must be >= 0, got NaN"],
+    );
+    fails_with(
+        &["bench", "freebody", "--runs", "0"],
+        &["--runs must be at least 1"],
+    );
+    // An empty sweep runs and says so.
+    let o = mott(&["sweep", "--drone", "0", "--dual-arm", "0", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["summaries"], serde_json::json!([]));
+}
