@@ -2,14 +2,16 @@
 //! them.
 //!
 //! ```text
-//! mott bench [SCENE...] [--methods mott,mott-literal,dcol] [--runs N] [--json] [solve options]
+//! mott bench [SCENE...] [--methods M1,M2,...] [--runs N] [--json] [--quiet] [solve options]
 //! ```
 //!
-//! With no scene, the four paper scenes; with no `--methods`, all three.
-//! The table has one row per scene and method: success, median and
+//! With no scene, the four paper scenes; with no `--methods`, the paper's
+//! three: `mott`, `mott-literal`, `dcol` (`mott-bilevel` is accepted
+//! too). The table has one row per scene and method: success, median and
 //! spread of the solve time, iterations, rounds, the exact clearance, and
-//! the paper's time for the method. `--json` prints a list of solve
-//! reports, each with `median_ms` and `runs` added.
+//! the paper's Table II time (its MOTT column for the MOTT forms, its DCOL
+//! column for `dcol`). `--json` prints a list of solve reports, each with
+//! `median_ms`, `runs` and `times_ms` added.
 
 use super::CmdResult;
 use super::progress::BatchProgress;
@@ -22,7 +24,8 @@ use mott_trajopt::{Method, solve};
 pub struct Args {
     /// Scene files or bundled names (default: the four paper scenes).
     pub scenes: Vec<String>,
-    /// Comma-separated methods (default: all three).
+    /// Comma-separated methods: mott, mott-literal, mott-bilevel, dcol
+    /// (default: mott, mott-literal, dcol, the paper's three).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
     /// Solves per scene and method.
@@ -72,9 +75,7 @@ pub fn run(args: Args) -> CmdResult {
     let mut reports = Vec::new();
     for scene_arg in &scenes {
         for &method in &methods {
-            let mut common = args.common.clone();
-            common.method = method.name().into();
-            let (scene, options) = common.prepare(scene_arg)?;
+            let (scene, options) = args.common.prepare(scene_arg, method)?;
             let mut times = Vec::new();
             let mut outcomes = Vec::new();
             for run in 0..args.runs {

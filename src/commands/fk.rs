@@ -19,7 +19,7 @@ pub struct Args {
     pub urdf: String,
     /// Joint values, comma-separated, in the model's variable order (zero
     /// where omitted).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub q: Vec<f64>,
     /// A directory to search for `package://NAME/...` meshes (repeatable;
     /// searched before MOTT_PACKAGE_PATH).

@@ -23,7 +23,7 @@
 //! progress.finish();
 //! ```
 //!
-//! # A batch (`mott bench`, `mott static`): one overall bar
+//! # A batch (`mott bench`, `mott sweep`): one overall bar
 //!
 //! ```text
 //! bench [===========>                  ] 5/12  drone (mott, rho 3)  00:07

@@ -1,8 +1,11 @@
 //! `mott solve`: one trajectory solve of a scene.
 //!
 //! ```text
-//! mott solve SCENE [--method mott|mott-literal|dcol] [--rho N] [--smoothing paper|one-sided]
-//!                  [--safe | --unsafe] [--knots N] [--json] [--out DIR] [--quiet]
+//! mott solve SCENE [--method mott|mott-literal|mott-bilevel|dcol] [--rho N]
+//!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
+//!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
+//!                  [--outer] [--continuation STAGES] [--verbose]
+//!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
 //! `SCENE` is a scene file or a bundled scene name. The safe mode is on
@@ -21,11 +24,20 @@ use std::path::PathBuf;
 /// Arguments of `mott solve`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A scene file, or a bundled scene name (freebody, bookshelf, drone,
-    /// dual_arm).
+    /// A scene file, or a bundled trajectory scene (freebody, bookshelf,
+    /// drone, dual_arm).
     pub scene: String,
+    /// How non-penetration is stated: `mott` (the MOTT conditions in
+    /// full-rank form), `mott-literal` (the paper's equations),
+    /// `mott-bilevel` (the MOTT query inside each evaluation, implicit
+    /// derivatives), `dcol` (minimum scaling, an LP inside each evaluation).
+    #[arg(long, default_value = "mott", value_parser = ["mott", "mott-literal", "mott-bilevel", "dcol"])]
+    pub method: String,
     #[command(flatten)]
     pub common: SolveArgs,
+    /// Print one line per round (rounds, sub-knots, clearance) on stderr.
+    #[arg(long)]
+    pub verbose: bool,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -40,9 +52,6 @@ pub struct Args {
 /// The options shared by `solve` and `bench`.
 #[derive(clap::Args, Clone)]
 pub struct SolveArgs {
-    /// How non-penetration is stated.
-    #[arg(long, default_value = "mott", value_parser = ["mott", "mott-literal", "dcol", "mott-bilevel"])]
-    pub method: String,
     /// The superquadric exponent parameter (default: the scene's).
     #[arg(long)]
     pub rho: Option<u32>,
@@ -62,12 +71,12 @@ pub struct SolveArgs {
     /// The NLP solver.
     #[arg(long, default_value = "interior-point", value_parser = ["interior-point", "ipopt"])]
     pub backend: String,
-    /// Price of a unit of violated offset in the first round (elastic mode);
-    /// 0 for hard offset bounds.
-    #[arg(long)]
+    /// Price of a unit of violated offset in the first round (elastic
+    /// mode; default 1000); 0 for hard offset bounds.
+    #[arg(long, allow_hyphen_values = true)]
     pub elastic: Option<f64>,
-    /// Curvature floor of the smoothed bodies.
-    #[arg(long)]
+    /// Curvature floor gamma of the smoothed bodies (default 0.1).
+    #[arg(long, allow_hyphen_values = true)]
     pub curvature_floor: Option<f64>,
     /// Outer approximations of the polytopes instead of inner ones.
     #[arg(long)]
@@ -78,9 +87,6 @@ pub struct SolveArgs {
     /// for the bi-level methods).
     #[arg(long, value_delimiter = ',')]
     pub continuation: Vec<String>,
-    /// Print one line per round (rounds, sub-knots, clearance) on stderr.
-    #[arg(long)]
-    pub verbose: bool,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -114,10 +120,12 @@ fn parse_stage(text: &str, default_floor: f64) -> Result<Stage, String> {
 }
 
 impl SolveArgs {
-    /// The scene with the overrides applied, and the solve options.
+    /// The scene with the overrides applied, and the options of a solve
+    /// with `method`.
     pub fn prepare(
         &self,
         scene: &str,
+        method: Method,
     ) -> Result<(mott_trajopt::scene::Scene, SolveOptions), Box<dyn std::error::Error>> {
         let mut scene = super::scenes::load(scene)?;
         if let Some(rho) = self.rho {
@@ -133,8 +141,6 @@ impl SolveArgs {
                 Smoothing::OneSided
             });
         }
-        let method = Method::from_name(&self.method)
-            .ok_or_else(|| format!("unknown method `{}`", self.method))?;
         let backend = Backend::from_name(&self.backend)
             .ok_or_else(|| format!("unknown backend `{}`", self.backend))?;
         let mut options = SolveOptions {
@@ -232,9 +238,11 @@ pub fn summary(r: &SolveReport) -> String {
 
 /// Runs `mott solve`.
 pub fn run(args: Args) -> CmdResult {
-    let (scene, options) = args.common.prepare(&args.scene)?;
+    let method = Method::from_name(&args.method)
+        .ok_or_else(|| format!("unknown method `{}`", args.method))?;
+    let (scene, options) = args.common.prepare(&args.scene, method)?;
     let progress = Progress::new(args.quiet || args.json);
-    let outcome = solve_with_progress(&scene, &options, &progress, args.common.verbose)?;
+    let outcome = solve_with_progress(&scene, &options, &progress, args.verbose)?;
     let report = &outcome.report;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(report)?);

@@ -14,10 +14,10 @@ use std::path::PathBuf;
 /// Arguments of `mott static`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Print JSON: one object per rho (and records with --pairs).
+    /// Print one JSON object: the scene, one summary per rho (and one record per pair and rho with --pairs).
     #[arg(long)]
     json: bool,
-    /// With --json, add one record per pair and rho.
+    /// Add one record per pair and rho to the JSON (only with --json).
     #[arg(long)]
     pairs: bool,
     /// The exponents to run (repeatable; default: the scene's list, 1..9).

@@ -49,10 +49,14 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Largest obstacle displacement of a drone variant (m).
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub radius: f64,
     /// Largest change of a goal joint value of a dual-arm variant (rad).
-    #[arg(long = "joint-spread", default_value_t = 0.15)]
+    #[arg(
+        long = "joint-spread",
+        default_value_t = 0.15,
+        allow_hyphen_values = true
+    )]
     pub joint_spread: f64,
     /// Print JSON instead of the table.
     #[arg(long)]
@@ -114,7 +118,7 @@ pub struct VariantResult {
     pub solve_ms: f64,
     /// Solver iterations, all rounds.
     pub iterations: usize,
-    /// Safe-mode rounds.
+    /// Solves run (continuation stages, the scene's bodies, repairs).
     pub rounds: usize,
     /// Exact clearance at and between the knots (m).
     pub min_exact_clearance: f64,

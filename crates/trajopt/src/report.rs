@@ -118,7 +118,8 @@ pub struct IterationJson {
     /// Dual infeasibility.
     #[serde(deserialize_with = "nan::f64")]
     pub dual_infeasibility: f64,
-    /// Which solve of the safe-mode sequence (0 = first).
+    /// Which solve of the sequence: the continuation stages first, then
+    /// the scene's own bodies, then the repair rounds (0 = the first solve).
     pub round: usize,
 }
 
@@ -134,7 +135,7 @@ impl SolveReport {
 pub struct SolveReport {
     /// The scene's name.
     pub scene: String,
-    /// `mott`, `mott-literal` or `dcol`.
+    /// `mott`, `mott-literal`, `mott-bilevel` or `dcol`.
     pub method: String,
     /// The superquadric exponent.
     pub rho: u32,
@@ -142,8 +143,10 @@ pub struct SolveReport {
     pub smoothing: String,
     /// Whether the safe mode was on.
     pub safe: bool,
-    /// True when the solver converged and (in safe mode) the exact
-    /// clearance is non-negative everywhere.
+    /// True when the solver converged and, in safe mode, the exact
+    /// clearance is certified non-negative at and between the knots;
+    /// without the safe mode, when every offset meets its margin (no
+    /// elastic slack left).
     pub success: bool,
     /// The solver's status of the last solve.
     pub status: String,
@@ -155,7 +158,9 @@ pub struct SolveReport {
     pub solve_ms: f64,
     /// Solver iterations, summed over rounds.
     pub iterations: usize,
-    /// Safe-mode rounds (1 when no repair was needed).
+    /// Solves run: the continuation stages, the solve with the scene's
+    /// bodies and the repair rounds after it (default `mott` without any
+    /// repair: 2, one `g1.0` stage and the scene's bodies).
     pub rounds: usize,
     /// The final objective.
     #[serde(deserialize_with = "nan::f64")]

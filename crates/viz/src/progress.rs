@@ -123,7 +123,7 @@ pub fn iteration_line(
     )
 }
 
-/// The overall bar of a batch command (`mott bench`, `mott static`).
+/// The overall bar of a batch command (`mott bench`, `mott sweep`).
 #[derive(Debug, Clone)]
 pub struct BatchProgress {
     bar: ProgressBar,

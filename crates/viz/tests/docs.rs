@@ -142,7 +142,7 @@ fn links(md: &str) -> Vec<String> {
 }
 
 /// Pages the index links that other people write; they may not exist yet.
-const PENDING: &[&str] = &["cli.md", "errors.md"];
+const PENDING: &[&str] = &["errors.md"];
 
 #[test]
 fn the_docs_index_links_every_page_and_the_links_resolve() {
