@@ -10,18 +10,24 @@ DEB_PACKAGES := coinor-libipopt-dev libnlopt-dev libclang-dev pkg-config gcc mak
 CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: deps demo test bench lint fmt doc clean
+.PHONY: deps demo test bench check-memory lint fmt doc clean
 
-## Install the Debian packages that are missing (apt-get, only if needed).
-deps:
-	@missing=""; for p in $(DEB_PACKAGES); do \
+# $(call apt_install,TARGET,PACKAGES): apt-get install the PACKAGES that are
+# not installed yet.
+define apt_install
+	@missing=""; for p in $(2); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
-	  echo "make deps: installing$$missing"; \
+	  echo "make $(1): installing$$missing"; \
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
-	else echo "make deps: Debian packages present"; fi
+	else echo "make $(1): Debian packages present"; fi
+endef
+
+## Install the Debian packages that are missing (apt-get, only if needed).
+deps:
+	$(call apt_install,deps,$(DEB_PACKAGES))
 	@command -v $(CARGO) >/dev/null || { echo "make deps: cargo not found; install Rust from https://rustup.rs"; exit 1; }
 	@scripts/fetch-robot-models.sh
 
@@ -48,6 +54,14 @@ bench: deps
 	$(CARGO) bench -p mott-kinematics --bench fk
 	$(CARGO) build --release --bins
 	./target/release/mott bench --runs 3
+
+## Valgrind memcheck of the tests that cross into C (Ipopt, NLopt, the
+## panics caught in callbacks, 8 threads, a whole solve): no invalid read
+## or write, no block definitely lost. About 5 minutes on 2 cores after the
+## build; `scripts/check-memory.sh --quick` skips the two slowest jobs.
+check-memory: deps
+	$(call apt_install,check-memory,valgrind)
+	scripts/check-memory.sh
 
 lint:
 	$(CARGO) fmt --all -- --check

@@ -286,6 +286,10 @@ fn geometry_examples(ex: &mut Examples) {
         )),
     );
     ex.add(
+        "GeometryError::OutOfRange",
+        err(Polytope::from_halfspaces(&e, &[1e200; 6])),
+    );
+    ex.add(
         "GeometryError::SizeMismatch",
         err(Polytope::from_halfspaces(&e, &[1.0; 5])),
     );
@@ -375,14 +379,11 @@ fn geometry_examples(ex: &mut Examples) {
             ex.add("GeometryError::NoConvergence", e);
         }
     }
+    // No input within `MAX_COORDINATE` is known to reach it (a far hull
+    // used to: it is now `OutOfRange`), so the variant is built here.
     ex.add(
         "GeometryError::ExactDistance",
-        err(Polytope::from_vertices(&[
-            p(1e9, 0.0, 0.0),
-            p(1e9 + 1.0, 0.0, 0.0),
-            p(1e9, 1.0, 0.0),
-            p(1e9, 0.0, 1.0),
-        ])),
+        GeometryError::ExactDistance("parry could not build the convex polyhedron".into()),
     );
     ex.add(
         "GeometryError::Scene",
@@ -688,19 +689,19 @@ fn trajopt_examples(ex: &mut Examples) {
     let mut o = SolveOptions::default();
     o.interior_point.tol = -1.0;
     ex.add("TrajoptError::Solve", err(solve(&free, &o, &mut |_| {})));
-    let hull = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/trajopt/tests/data/fuzz/rho1_hull_initial_query.json");
-    let s = loader().load_file(&hull).unwrap();
-    match solve(&s, &SolveOptions::default(), &mut |_| {}) {
-        Err(e @ TrajoptError::Evaluation { .. }) => ex.add("TrajoptError::Evaluation", e),
-        _ => ex.add(
-            "TrajoptError::Evaluation",
-            TrajoptError::Evaluation {
-                context: "initial MOTT query of `d-b`".into(),
-                message: "barrier method did not converge: the start point is not strictly inside the body".into(),
-            },
-        ),
-    }
+    // The fuzz-found way to reach it (a thin hull at rho 1) is fixed
+    // (`a_thin_rho_1_hull_solves`) and no input is known to reach it now, so
+    // the variant is built here, as `verify` builds it.
+    ex.add(
+        "TrajoptError::Evaluation",
+        TrajoptError::Evaluation {
+            context: "exact distance of `book`-`shelf`".into(),
+            message: GeometryError::ExactDistance(
+                "parry could not build the convex polyhedron".into(),
+            )
+            .to_string(),
+        },
+    );
     let o = SolveOptions {
         elastic: Some(-1.0),
         ..SolveOptions::default()

@@ -283,23 +283,40 @@ fn an_empty_smoothed_set_is_an_error_naming_the_body() {
     assert!(!o.report.status.is_empty());
 }
 
-/// An initial guess with the wrong number of knots panics inside
-/// `TrajectoryProgram::build` (index out of bounds in `problem.rs`);
-/// `SolveOptions::validate` checks only that the numbers are finite.
+/// An initial guess of the wrong shape (knots or variables) is an
+/// `InvalidOption` error naming `initial_guess`, not a panic.
 #[test]
-#[ignore = "known issue: a guess with the wrong number of knots panics (issue 7 report)"]
-fn known_issue_initial_guess_with_too_few_knots_panics() {
+fn an_initial_guess_of_the_wrong_shape_is_an_error() {
     let scene = coarse("freebody", 8);
-    let options = SolveOptions {
-        initial_guess: Some(vec![vec![0.0; scene.num_variables()]; 3]),
-        ..SolveOptions::default()
-    };
-    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        solve(&scene, &options, &mut |_| {})
-    }));
-    match r {
-        Err(_) => panic!("solve panicked"),
-        Ok(r) => assert!(r.is_err(), "a 3-knot guess for 8 knots was accepted"),
+    let nq = scene.num_variables();
+    let mut row_short = vec![vec![0.0; nq]; 8];
+    row_short[3].pop();
+    for (guess, expected) in [
+        (
+            vec![vec![0.0; nq]; 3],
+            "has 3 configurations, the scene has 8 knots".to_owned(),
+        ),
+        (
+            row_short,
+            format!("knot 3 has {} values, the scene has {nq} variables", nq - 1),
+        ),
+    ] {
+        let options = SolveOptions {
+            initial_guess: Some(guess),
+            ..SolveOptions::default()
+        };
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            solve(&scene, &options, &mut |_| {})
+        }))
+        .expect("solve panicked");
+        match r {
+            Err(TrajoptError::InvalidOption { name, message }) => {
+                assert_eq!(name, "initial_guess");
+                assert_eq!(message, expected);
+            }
+            Err(e) => panic!("wrong error: {e}"),
+            Ok(_) => panic!("a wrong-shaped guess was accepted"),
+        }
     }
 }
 

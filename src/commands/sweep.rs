@@ -474,4 +474,46 @@ mod tests {
             Rng::for_variant(7, 1, 4).next()
         );
     }
+
+    fn args(seed: u64) -> Args {
+        Args {
+            drone: 0,
+            dual_arm: 0,
+            seed,
+            radius: 0.3,
+            joint_spread: 0.15,
+            json: false,
+            quiet: true,
+        }
+    }
+
+    /// Variants are reproducible from the seed, within the bounds, and
+    /// valid scenes (the loader checked start and goal); no solve here.
+    #[test]
+    fn variants_are_seeded_bounded_and_valid() {
+        for family in ["drone", "dual_arm"] {
+            for index in 0..4 {
+                let (a, changes, _) = draw_variant(family, index, &args(5)).unwrap();
+                let (b, again, _) = draw_variant(family, index, &args(5)).unwrap();
+                let (a, b) = (a.expect("a valid draw"), b.unwrap());
+                assert_eq!(changes, again, "{family} {index}: not reproducible");
+                assert_eq!(a.start, b.start);
+                assert_eq!(a.goal, b.goal);
+                let (_, other, _) = draw_variant(family, index, &args(6)).unwrap();
+                assert_ne!(changes, other, "{family} {index}: the seed does not matter");
+                for (name, d) in &changes {
+                    let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let bound = if family == "drone" { 0.3 } else { 0.15 };
+                    assert!(
+                        norm <= bound + 1e-12,
+                        "{family} {index}: {name} moved {norm}"
+                    );
+                }
+                assert_eq!(changes.len(), if family == "drone" { 5 } else { 14 });
+                for q in [&a.start, &a.goal] {
+                    assert!(a.exact_clearances(q).unwrap().iter().all(|&c| c > 0.0));
+                }
+            }
+        }
+    }
 }

@@ -17,6 +17,18 @@ pub enum GeometryError {
         /// The offending value.
         value: f64,
     },
+    /// A coordinate or a plane's distance from the origin is beyond
+    /// [`crate::MAX_COORDINATE`] (metres): the tolerances of the vertex
+    /// enumeration and the hull are not meant for it.
+    #[error("{what} is {value:e}, outside the supported range |x| <= {limit:e} m")]
+    OutOfRange {
+        /// Which input (for example `"point 2 coordinate 0"`).
+        what: String,
+        /// The offending value.
+        value: f64,
+        /// The limit, [`crate::MAX_COORDINATE`].
+        limit: f64,
+    },
     /// The numbers of rows of `A` and `b` differ, or similar.
     #[error("size mismatch: {what}")]
     SizeMismatch {
@@ -136,6 +148,19 @@ impl GeometryError {
 pub type Result<T> = std::result::Result<T, GeometryError>;
 
 /// Checks that a number is finite, naming it in the error.
+/// `Err(OutOfRange)` when `|value| > MAX_COORDINATE`.
+pub(crate) fn check_range(what: impl FnOnce() -> String, value: f64) -> Result<()> {
+    if value.abs() <= crate::MAX_COORDINATE {
+        Ok(())
+    } else {
+        Err(GeometryError::OutOfRange {
+            what: what(),
+            value,
+            limit: crate::MAX_COORDINATE,
+        })
+    }
+}
+
 pub(crate) fn check_finite(what: impl FnOnce() -> String, value: f64) -> Result<()> {
     if value.is_finite() {
         Ok(())

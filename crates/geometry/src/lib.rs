@@ -59,6 +59,13 @@ pub mod smooth;
 pub mod solver;
 pub mod static_run;
 
+/// The largest coordinate (and plane distance from the origin) a polytope
+/// may have, in metres: 1000 km. The vertex enumeration and the hull use
+/// tolerances relative to the body's size, which stop resolving a
+/// 1 m body placed beyond this, and squared lengths of larger numbers
+/// overflow.
+pub const MAX_COORDINATE: f64 = 1e6;
+
 pub use convex::{GenericShape, SmoothConvex};
 pub use distance::{SignedDistance, polytope_distance};
 pub use ellipsoid::{Ellipsoid, Sphere};

@@ -43,7 +43,7 @@
 //! # Ok::<(), mott_geometry::GeometryError>(())
 //! ```
 
-use crate::error::{GeometryError, Result, check_finite};
+use crate::error::{GeometryError, Result, check_finite, check_range};
 use crate::pose::Pose;
 use nalgebra::{Matrix3, Point3, Vector3};
 use parry3d_f64::shape::ConvexPolyhedron;
@@ -91,7 +91,7 @@ impl Polytope {
     /// support no facet are dropped.
     ///
     /// Errors: [`GeometryError::SizeMismatch`], [`GeometryError::NonFinite`],
-    /// [`GeometryError::ZeroRow`], [`GeometryError::DuplicateRow`],
+    /// [`GeometryError::OutOfRange`], [`GeometryError::ZeroRow`], [`GeometryError::DuplicateRow`],
     /// [`GeometryError::Unbounded`], [`GeometryError::Empty`],
     /// [`GeometryError::Flat`].
     pub fn from_halfspaces(normals: &[Vector3<f64>], offsets: &[f64]) -> Result<Polytope> {
@@ -119,12 +119,22 @@ impl Polytope {
                 check_finite(|| format!("A[{k}][{c}]"), *v)?;
             }
             check_finite(|| format!("b[{k}]"), bk)?;
-            let norm = a.norm();
+            // |a| without overflow or underflow of the squares.
+            let amax = a.amax();
+            let norm = if amax > 0.0 {
+                amax * (a / amax).norm()
+            } else {
+                0.0
+            };
             if norm < 1e-12 {
                 return Err(GeometryError::ZeroRow { row: k, norm });
             }
             n.push(a / norm);
             b.push(bk / norm);
+            check_range(
+                || format!("b[{k}] / |A[{k}]| (the distance of plane {k} from the origin)"),
+                bk / norm,
+            )?;
         }
         let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
         let tol = REL_TOL * scale;
@@ -180,7 +190,7 @@ impl Polytope {
     /// coplanar hull triangles are merged into one facet).
     ///
     /// Errors: [`GeometryError::TooFewPoints`], [`GeometryError::NonFinite`],
-    /// [`GeometryError::Flat`].
+    /// [`GeometryError::OutOfRange`], [`GeometryError::Flat`].
     pub fn from_vertices(points: &[Point3<f64>]) -> Result<Polytope> {
         if points.len() < 4 {
             return Err(GeometryError::TooFewPoints {
@@ -190,6 +200,7 @@ impl Polytope {
         for (i, p) in points.iter().enumerate() {
             for c in 0..3 {
                 check_finite(|| format!("point {i} coordinate {c}"), p[c])?;
+                check_range(|| format!("point {i} coordinate {c}"), p[c])?;
             }
         }
         let scale = points

@@ -10,7 +10,8 @@
 //! cones, collinear clouds...), the messages, and a seeded random sweep.
 
 use mott_geometry::{
-    GeometryError, MottSolver, Polytope, Pose, SmoothPolytope, Smoothing, polytope_distance,
+    GeometryError, MAX_COORDINATE, MottSolver, Polytope, Pose, SmoothPolytope, Smoothing,
+    polytope_distance,
 };
 use nalgebra::{Point3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -573,56 +574,45 @@ fn random_point_clouds_never_panic() {
 }
 
 // ---------------------------------------------------------------------------
-// Known issues, found by this file (run with `--ignored`): misleading errors
-// on absurd but valid input. See the report of issue 7.
+// Absurd but valid input: found by this file (issue 7), fixed. Coordinates
+// beyond `MAX_COORDINATE` are refused as such, not with a misleading error.
 
-/// A box of half-extent 1e200 is valid, but the squared lengths in the
-/// affine-dimension test overflow to infinity and it is refused as "flat
-/// of dimension 0".
+/// A box of half-extent 1e200 used to be refused as "flat of dimension 0"
+/// (the squared lengths of the affine-dimension test overflowed); now it is
+/// out of range, and so is a unit tetrahedron at x = 1e9 (which used to
+/// pass every check and fail with "exact distance query failed").
 #[test]
-#[ignore = "known issue: overflow in affine_dimension (issue 7 report)"]
-fn known_issue_huge_boxes_are_refused_as_flat() {
-    let r = Polytope::from_halfspaces(&axes(), &[1e200; 6]);
-    assert!(r.is_ok(), "{:?}", r.err());
-    let r = Polytope::from_vertices(&[
+fn huge_and_far_polytopes_are_out_of_range() {
+    let out = |r: Result<Polytope, GeometryError>| match r {
+        Err(GeometryError::OutOfRange { limit, .. }) => assert_eq!(limit, MAX_COORDINATE),
+        other => panic!("{:?}", other.err()),
+    };
+    out(Polytope::from_halfspaces(&axes(), &[1e200; 6]));
+    out(Polytope::from_vertices(&[
         p(0.0, 0.0, 0.0),
         p(1e200, 0.0, 0.0),
         p(0.0, 1e200, 0.0),
         p(0.0, 0.0, 1e200),
-    ]);
-    assert!(r.is_ok(), "{:?}", r.err());
-}
-
-/// A unit tetrahedron at x = 1e9 passes every check of `from_vertices`,
-/// then parry refuses the hull and the error says "exact distance query
-/// failed", which is not what happened.
-#[test]
-#[ignore = "known issue: misleading error for far-off hulls (issue 7 report)"]
-fn known_issue_far_hulls_fail_with_a_distance_error() {
+    ]));
     let x = 1e9;
-    let r = Polytope::from_vertices(&[
+    out(Polytope::from_vertices(&[
         p(x, 0.0, 0.0),
         p(x + 1.0, 0.0, 0.0),
         p(x, 1.0, 0.0),
         p(x, 0.0, 1.0),
-    ]);
-    match r {
-        Ok(_) => {}
-        Err(e) => assert!(!matches!(e, GeometryError::ExactDistance(_)), "{e}"),
-    }
+    ]));
+    // At the limit, a box is fine.
+    let r = Polytope::from_halfspaces(&axes(), &[MAX_COORDINATE; 6]).unwrap();
+    assert_eq!(r.vertices().len(), 8);
 }
 
-/// A row `1e308 x <= 1` is the plane `x <= 1e-308`, but the row's norm
-/// overflows and the polytope is called unbounded.
+/// A row `1e308 x <= 1` is the plane `x <= 1e-308`; its norm used to
+/// overflow and the polytope was called unbounded.
 #[test]
-#[ignore = "known issue: row norm overflow (issue 7 report)"]
-fn known_issue_huge_rows_overflow_their_norm() {
+fn huge_rows_are_normalized_without_overflow() {
     let mut n = axes();
     n[0] = Vector3::new(1e308, 0.0, 0.0);
-    let r = Polytope::from_halfspaces(&n, &[1.0; 6]);
-    assert!(
-        !matches!(r, Err(GeometryError::Unbounded { .. })),
-        "{:?}",
-        r.err()
-    );
+    let r = Polytope::from_halfspaces(&n, &[1.0; 6]).unwrap();
+    let xmax = r.vertices().iter().fold(f64::MIN, |m, v| m.max(v.x));
+    assert!(xmax.abs() < 1e-300, "{xmax}");
 }

@@ -627,6 +627,25 @@ impl ModelBuilder {
                     name: l.name.clone(),
                 });
             }
+            // A non-finite origin would make the polytopes NaN (and the
+            // rotation's orthonormalization never converge).
+            if !is_finite(&l.root_pose) {
+                return Err(KinematicsError::BadShape {
+                    source_name: src,
+                    link: l.name.clone(),
+                    reason: "the root pose is not finite".to_owned(),
+                });
+            }
+            if let Some(c) = l.collisions.iter().find(|c| !is_finite(&c.origin)) {
+                return Err(KinematicsError::BadShape {
+                    source_name: src,
+                    link: l.name.clone(),
+                    reason: format!(
+                        "the origin of collision element {} is not finite",
+                        c.name.as_deref().unwrap_or("(unnamed)")
+                    ),
+                });
+            }
         }
         let mut joint_by_name: HashMap<String, JointId> = HashMap::new();
         for (i, j) in self.joints.iter().enumerate() {
@@ -873,19 +892,21 @@ impl ModelBuilder {
     }
 }
 
+/// Every number of `t` is finite.
+fn is_finite(t: &Transform) -> bool {
+    t.rotation
+        .iter()
+        .chain(t.translation.iter())
+        .all(|v| v.is_finite())
+}
+
 fn check_joint(src: &str, j: &JointSpec) -> Result<()> {
     let bad = |reason: String| KinematicsError::BadJoint {
         source_name: src.to_owned(),
         joint: j.name.clone(),
         reason,
     };
-    let o = &j.origin;
-    if !o
-        .rotation
-        .iter()
-        .chain(o.translation.iter())
-        .all(|v| v.is_finite())
-    {
+    if !is_finite(&j.origin) {
         return Err(bad("the origin is not finite".to_owned()));
     }
     if j.kind.is_moving() {

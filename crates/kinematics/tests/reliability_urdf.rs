@@ -257,8 +257,8 @@ fn non_finite_numbers_in_joints_and_shapes() {
     }
 }
 
-/// True if some collision element has a non-finite origin: see
-/// [`known_issue_non_finite_collision_origin_hangs`].
+/// True if some collision element has a non-finite origin (the loader
+/// refuses those: [`non_finite_collision_origins_are_errors`]).
 fn has_non_finite_collision_origin(m: &Model) -> bool {
     m.links().iter().flat_map(|l| &l.collisions).any(|c| {
         !(c.origin.rotation.iter().all(|v| v.is_finite())
@@ -266,15 +266,13 @@ fn has_non_finite_collision_origin(m: &Model) -> bool {
     })
 }
 
-/// A NaN or an infinity in a collision element's `<origin>` is accepted by
-/// the loader (joint origins are checked, collision origins are not), and
-/// then `Model::link_polytopes` never returns: `Transform::to_pose` calls
-/// nalgebra's `Rotation3::from_matrix`, whose iteration has no limit and
-/// never converges on a NaN matrix. A scene with such a robot hangs in the
-/// loader. Run with `--ignored`: the test gives up after 10 s.
+/// A NaN or an infinity in a collision element's `<origin>` is a
+/// `BadShape` error naming the link. (It used to be accepted, and then
+/// `Model::link_polytopes` never returned: nalgebra's
+/// `Rotation3::from_matrix` iterates without limit on a NaN matrix. The
+/// test still gives up after 10 s rather than hang.)
 #[test]
-#[ignore = "known issue: non-finite collision origins hang link_polytopes (issue 7 report)"]
-fn known_issue_non_finite_collision_origin_hangs() {
+fn non_finite_collision_origins_are_errors() {
     for origin in [r#"rpy="0 inf 0""#, r#"xyz="0 nan 0""#] {
         let text = robot(&format!(
             r#"<link name="base"><collision><origin {origin}/><geometry><box size="1 1 1"/></geometry></collision></link>"#
@@ -282,13 +280,14 @@ fn known_issue_non_finite_collision_origin_hangs() {
         let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let r = load(&text).map(|m| m.link_polytopes(0).map(|p| p.len()));
-            let _ = tx.send(format!("{r:?}"));
+            let _ = tx.send(r.map_err(|e| e.to_string()));
         });
         match rx.recv_timeout(Duration::from_secs(10)) {
             Err(_) => panic!("{origin}: link_polytopes did not return in 10 s"),
-            Ok(r) => assert!(
-                r.starts_with("Err") || r.starts_with("Ok(Err"),
-                "{origin}: accepted: {r}"
+            Ok(Ok(r)) => panic!("{origin}: accepted: {r:?}"),
+            Ok(Err(m)) => assert!(
+                m.contains("link `base`") || m.contains("base"),
+                "{origin}: the error does not name the link: {m}"
             ),
         }
     }
@@ -542,20 +541,15 @@ fn random_urdf(rng: &mut Mix) -> String {
     text
 }
 
-/// Accepted models that have the known issue of non-finite collision
-/// origins (their polytopes are not made).
-static KNOWN_ISSUE_HITS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-
 /// Uses an accepted model: polytopes, forward kinematics and Jacobians at
 /// a random and at a wrong-length configuration.
 fn exercise(m: &Model, rng: &mut Mix) {
-    // Skip the polytopes of a model that would hang (a known issue).
-    if has_non_finite_collision_origin(m) {
-        KNOWN_ISSUE_HITS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    } else {
-        for l in 0..m.num_links() {
-            let _ = m.link_polytopes(l);
-        }
+    assert!(
+        !has_non_finite_collision_origin(m),
+        "a model with a non-finite collision origin was accepted"
+    );
+    for l in 0..m.num_links() {
+        let _ = m.link_polytopes(l);
     }
     let n = m.num_variables();
     let q: Vec<f64> = (0..n).map(|_| rng.unit() * 6.0 - 3.0).collect();
@@ -620,10 +614,7 @@ fn random_urdfs_never_panic() {
             refused += 1;
         }
     }
-    eprintln!(
-        "{loaded} loaded, {refused} refused; with non-finite collision origins (not hulled): {}",
-        KNOWN_ISSUE_HITS.load(std::sync::atomic::Ordering::Relaxed)
-    );
+    eprintln!("{loaded} loaded, {refused} refused");
     assert!(
         loaded > 50 && refused > 500,
         "{loaded} loaded, {refused} refused"
@@ -691,10 +682,7 @@ fn mutated_dual_arm_models_never_panic() {
             refused += 1;
         }
     }
-    eprintln!(
-        "{loaded} loaded, {refused} refused; with non-finite collision origins (not hulled): {}",
-        KNOWN_ISSUE_HITS.load(std::sync::atomic::Ordering::Relaxed)
-    );
+    eprintln!("{loaded} loaded, {refused} refused");
     assert!(
         loaded > 20 && refused > 20,
         "{loaded} loaded, {refused} refused"

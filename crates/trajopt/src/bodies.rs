@@ -19,7 +19,9 @@ use std::sync::Arc;
 
 /// A smoothed polytope with a curvature floor:
 /// `g~(u) = g(u) + k |u - c|^2`, `k = gamma L / R^2` (`L` the scale of
-/// `g`, `R` the polytope's radius about its interior point `c`).
+/// `g`, `c` the minimizer of `g`, `R` the polytope's radius about `c`).
+/// Centred at the minimizer, the floor keeps it: `g~(c) = min g < 0`, so
+/// a thin smoothed set stays non-empty with the same deepest point.
 ///
 /// The superquadric smoothings are flat to high order at the middle of a
 /// face (`(1 + y/ybar)^N` has no curvature there), and two flat faces in
@@ -47,7 +49,7 @@ impl BodyShape {
     /// `inner` with curvature floor `gamma >= 0` (0: none); with `outer`,
     /// lowered so that the set contains the polytope (see above).
     pub fn new(inner: SmoothPolytope, gamma: f64, outer: bool) -> Self {
-        let center = inner.polytope().interior_point().coords;
+        let center = inner.interior_point().coords;
         let r = inner
             .polytope()
             .vertices()

@@ -249,6 +249,32 @@ impl SolveOptions {
     }
 }
 
+/// An initial guess must have one configuration per knot, each with the
+/// scene's number of variables.
+fn check_guess(scene: &Scene, guess: &[Vec<f64>]) -> Result<(), TrajoptError> {
+    let bad = |message| {
+        Err(TrajoptError::InvalidOption {
+            name: "initial_guess",
+            message,
+        })
+    };
+    if guess.len() != scene.knots {
+        return bad(format!(
+            "has {} configurations, the scene has {} knots",
+            guess.len(),
+            scene.knots
+        ));
+    }
+    let nq = scene.num_variables();
+    if let Some((t, q)) = guess.iter().enumerate().find(|(_, q)| q.len() != nq) {
+        return bad(format!(
+            "knot {t} has {} values, the scene has {nq} variables",
+            q.len()
+        ));
+    }
+    Ok(())
+}
+
 /// What [`solve`] reports while it runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ProgressEvent {
@@ -356,6 +382,9 @@ pub fn solve(
 ) -> Result<SolveOutcome, TrajoptError> {
     let started = Instant::now();
     options.validate()?;
+    if let Some(g) = &options.initial_guess {
+        check_guess(scene, g)?;
+    }
     let ss = &options.safe_settings;
     let model = Arc::new(scene.model.clone());
     let (np, t_len) = (scene.pairs.len(), scene.knots);

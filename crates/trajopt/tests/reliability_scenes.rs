@@ -643,24 +643,17 @@ fn random_scene_files_never_panic_and_their_json_agrees() {
 }
 
 /// Found by the fuzz above (case 3702, reduced): a valid scene (a 6-point
-/// hull at rho 1, paper smoothing, 1.7 m from a box) whose solve ends in
-/// `TrajoptError::Evaluation` ("initial MOTT query of `d-b`: barrier
-/// method did not converge: the start point is not strictly inside the
-/// body") instead of a report; at rho 2, or with the one-sided smoothing,
-/// it solves. The smoothed set of the hull at rho 1 is (nearly) empty, but
-/// not empty enough for the `EmptySmoothedSet` check.
+/// hull at rho 1, paper smoothing, 1.7 m from a box) whose smoothed set is
+/// a sliver (min g = -6e-4 m). Its solve used to end in
+/// `TrajoptError::Evaluation` ("initial MOTT query of `d-b`: ... the start
+/// point is not strictly inside the body"): the curvature floor was centred
+/// at the polytope's interior point and lifted the sliver above zero. With
+/// the floor centred at the minimizer of `g`, it solves.
 #[test]
-#[ignore = "known issue: solve errors in the initial MOTT query (issue 7 report)"]
-fn known_issue_rho_1_hull_fails_in_the_initial_query() {
+fn a_thin_rho_1_hull_solves() {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz/rho1_hull_initial_query.json");
     let s = SceneLoader::new().load_file(&path).unwrap();
-    match solve(&s, &SolveOptions::default(), &mut |_| {}) {
-        Ok(o) => assert!(!o.report.status.is_empty()),
-        Err(e) => {
-            // An error is acceptable only if it says what to do, like the
-            // empty-set error of the geometry crate does.
-            assert!(e.to_string().contains("raise rho"), "{e}");
-        }
-    }
+    let o = solve(&s, &SolveOptions::default(), &mut |_| {}).expect("a report");
+    assert!(o.report.success, "{}", o.report.status);
 }
