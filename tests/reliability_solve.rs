@@ -224,7 +224,7 @@ fn bad_options_are_errors_that_name_the_option() {
                 initial_guess: Some(vec![vec![0.0; 5]; 8]),
                 ..SolveOptions::default()
             },
-            "q: 5 values, expected 12",
+            "invalid option `initial_guess`: knot 0 has 5 values, the scene has 12 variables",
         ),
         (
             {

@@ -80,6 +80,21 @@ fn dual_arm_bilevel_is_solved_safely() {
     check_safe(&run(&scene, &options), &scene);
 }
 
+/// The book goes down between the bookends (2 cm each side, about the sum
+/// of the two bodies' smoothing insets). Solved by the bi-level method
+/// since the sub-knot margins are the local insets and a failed hard
+/// repair round is retried elastically; the single-level `mott` still
+/// ends touching (docs/trajectory.md, known failures).
+#[test]
+fn bookshelf_bilevel_is_solved_safely() {
+    let scene = load_scene("bookshelf").unwrap();
+    let options = SolveOptions {
+        method: Method::MottBilevel,
+        ..Default::default()
+    };
+    check_safe(&run(&scene, &options), &scene);
+}
+
 /// A box passes a post that its straight line clips.
 fn simple_scene() -> Scene {
     let text = r#"{

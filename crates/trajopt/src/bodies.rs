@@ -11,7 +11,10 @@
 //! of `g`; they come from hyper-dual numbers through
 //! [`GenericShape::gradient_t`].
 
-use mott_geometry::{GenericShape, Polytope, SmoothConvex, SmoothPolytope};
+use mott_geometry::{
+    GenericShape, MottSolution, MottSolver, Polytope, Pose, SmoothConvex, SmoothPolytope,
+    polytope_distance,
+};
 use mott_kinematics::LinkId;
 use nalgebra::{Matrix3, Vector3};
 use num_dual::HyperDual64;
@@ -150,6 +153,39 @@ impl CollisionBody {
     /// The exact polytope, in the link frame.
     pub fn polytope(&self) -> &Polytope {
         self.shape.polytope()
+    }
+}
+
+/// The MOTT query of two collision bodies at world poses `pa`, `pb`:
+/// warm-started from `warm` when given, else started from the witness
+/// normal of the exact polytopes (GJK/EPA), as
+/// [`MottSolver::query`] does for bare smoothed polytopes.
+///
+/// The cold start matters: the centre line (the default start of
+/// [`MottSolver::solve`]) can lead Newton to the spurious maximum-offset
+/// solution `phi = -(gap + widths)`, the bodies touching "from the other
+/// side". For bodies with nearly flat faces that solution is a local
+/// maximum of the separating-axis function too, so the solver's
+/// second-order check cannot reject it. Measured on the bookshelf scene:
+/// from the centre line the book 2 cm from a bookend got `phi = -0.080`
+/// (the exact distance is 0.020); from the witness normal, 0.020.
+pub fn mott_query(
+    solver: &MottSolver,
+    a: &CollisionBody,
+    pa: &Pose,
+    b: &CollisionBody,
+    pb: &Pose,
+    warm: Option<&MottSolution>,
+) -> mott_geometry::Result<MottSolution> {
+    let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
+    if warm.is_some() {
+        return solver.solve(sa, pa, sb, pb, warm);
+    }
+    match polytope_distance(a.polytope(), pa, b.polytope(), pb) {
+        Ok(d) if d.normal.iter().all(|v| v.is_finite()) && d.normal.norm() > 0.0 => {
+            solver.solve_from_direction(sa, pa, sb, pb, &d.normal)
+        }
+        _ => solver.solve(sa, pa, sb, pb, None),
     }
 }
 

@@ -549,7 +549,7 @@ impl Ctx<'_> {
 
 /// The box every pair's MOTT unknowns live in, whatever the configuration:
 /// each contact point inside its polytope's bounding box (the smoothed set
-/// is inside the polytope), `|a_k| <= 1`, `0 <= l <= L_MAX`, and
+/// is inside the polytope), `|a_k| <= 1.2` ([`A_MAX`]), `0 <= l <= L_MAX`, and
 /// `phi >= -2 (r_a + r_b)` (no penetration is deeper; this also excludes
 /// the spurious maximum-offset solution of separated bodies). None of these
 /// changes the solutions; they keep the interior-point steps of the MOTT
@@ -560,6 +560,18 @@ pub(crate) struct PairBox {
     lo: Vec<f64>,
     hi: Vec<f64>,
 }
+
+/// The bound on each component of the direction `a` (`|a| = 1` at a
+/// solution). Not 1: an axis-aligned contact normal (a book on a shelf,
+/// `a = (0, 0, 1)`) would sit on that bound, and the interior-point
+/// start pushes every unknown into the interior of its bounds (Ipopt's
+/// `bound_push`, 1e-2), which moved `a_z` to 0.99 and left the MOTT
+/// equations of a consistent start violated by 1e-2 (measured on the
+/// bookshelf scene, both backends). Measured iterations of the default
+/// `mott` solve (freebody / drone / dual_arm): bound 1.0: 1643 on
+/// dual_arm and an iteration limit on bookshelf's first round; 1.05:
+/// 138 / 988 / 1669; 1.2: 95 / 383 / 1446; 1.5: 120 / 793 / 2495.
+const A_MAX: f64 = 1.2;
 
 /// The largest `l = |grad g|` the bounds allow (the normalized `g` of the
 /// smoothed polytopes has `|grad g|` of order one on the surface).
@@ -593,7 +605,7 @@ pub(crate) fn pair_boxes(scene: &Scene, bodies: &[CollisionBody], form: MottForm
             for k in 0..3 {
                 (lo[k], hi[k]) = (alo[k], ahi[k]);
                 (lo[3 + k], hi[3 + k]) = (blo[k], bhi[k]);
-                (lo[6 + k], hi[6 + k]) = (-1.0, 1.0);
+                (lo[6 + k], hi[6 + k]) = (-A_MAX, A_MAX);
             }
             lo[MottForm::PHI] = -2.0 * (ra + rb);
             if form == MottForm::Full {
@@ -664,18 +676,12 @@ fn initialize_mott(
     let solver = MottSolver::default();
     let mut phi = Vec::with_capacity(z.len());
     for (p, &(a, b)) in pairs.iter().enumerate() {
-        let s = solver
-            .solve(
-                bodies[a].shape.as_ref(),
-                &poses[a],
-                bodies[b].shape.as_ref(),
-                &poses[b],
-                None,
-            )
-            .map_err(|e| TrajoptError::Evaluation {
-                context: format!("initial MOTT query of `{}`", names[p]),
-                message: e.to_string(),
-            })?;
+        let s =
+            crate::bodies::mott_query(&solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None)
+                .map_err(|e| TrajoptError::Evaluation {
+                    context: format!("initial MOTT query of `{}`", names[p]),
+                    message: e.to_string(),
+                })?;
         let v = s.unknowns.to_vector();
         prog.set_initial_guess(&z[p], &v.as_slice()[..form.unknowns()])?;
         phi.push(s.phi);

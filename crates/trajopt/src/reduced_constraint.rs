@@ -131,21 +131,20 @@ impl KnotMottReduced {
                 let (a, b) = self.pairs[p];
                 let bodies = self.mott.bodies();
                 let warm = c.solutions[p];
-                let s = self
-                    .solver
-                    .solve(
-                        bodies[a].shape.as_ref(),
-                        &pa,
-                        bodies[b].shape.as_ref(),
-                        &pb,
-                        warm.as_ref(),
-                    )
-                    .map_err(|e| {
-                        EvalError::new(format!(
-                            "MOTT query of `{}`-`{}`: {e}",
-                            bodies[a].name, bodies[b].name
-                        ))
-                    })?;
+                let s = crate::bodies::mott_query(
+                    &self.solver,
+                    &bodies[a],
+                    &pa,
+                    &bodies[b],
+                    &pb,
+                    warm.as_ref(),
+                )
+                .map_err(|e| {
+                    EvalError::new(format!(
+                        "MOTT query of `{}`-`{}`: {e}",
+                        bodies[a].name, bodies[b].name
+                    ))
+                })?;
                 c.solutions[p] = Some(s);
             }
             c.q.copy_from_slice(q);

@@ -21,14 +21,27 @@
 //!    margin it already has (so that stubborn corners converge in a few
 //!    rounds); where a segment is not certified, add a *sub-knot*: the
 //!    pair's collision constraint at the configuration between the two
-//!    knots where the distance was smallest ([`crate::interpolated`]), or,
-//!    if that sub-knot exists, raise its margin;
+//!    knots where the distance was smallest ([`crate::interpolated`]) and at
+//!    a quarter, half and three quarters of the segment, or, if those
+//!    sub-knots exist, raise their margins. A new sub-knot's margin is the
+//!    *local inset* there plus the target and the step: how much the
+//!    smoothed offset overstates the exact distance at that configuration
+//!    (`phi - d`, from a static MOTT query and the exact distance), so
+//!    that `phi >= margin` reads `d >= target` where the constraint sits
+//!    (a margin copied from the neighbouring knots is too small at an edge
+//!    and too large on a face, where it can make a narrow slot infeasible);
 //! 4. stop when every knot is clear and every segment certified.
+//!
+//! The verification samples a segment that advancement does not certify
+//! ([`crate::verify::UNCERTIFIED_SAMPLES`]), so that the deficit the repair
+//! sees is the depth of the overlap, not the first contact.
 //!
 //! The result is declared safe only when the verification certifies it:
 //! "success" in safe mode is a proof (conservative advancement) of exact
-//! clearance at and between the knots. If a repair round fails to solve,
-//! the last round that solved is returned with its verification.
+//! clearance at and between the knots. If a hard repair round fails to
+//! solve, it is solved once more with elastic offsets from the last
+//! solved trajectory (the rounds after it are hard again); if that fails
+//! too, the last round that solved is returned with its verification.
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -486,6 +499,38 @@ pub fn solve(
             &mut convergence,
         )?;
         iterations += result.details().iterations;
+        let result = match (&best, options.elastic) {
+            (Some(last), Some(_)) if options.safe && !result.is_success() => {
+                // A hard repair round failed: the same round again with
+                // elastic offsets, from the last solved trajectory.
+                tp = TrajectoryProgram::build(
+                    scene,
+                    &model,
+                    &bodies,
+                    &ProgramSpec {
+                        method: options.method,
+                        margins: &margins,
+                        elastic: options.elastic,
+                        guess: Some(&last.trajectory),
+                        subknots: &subknots,
+                    },
+                )?;
+                let round = rounds;
+                rounds += 1;
+                let retry = run_round(
+                    &solver,
+                    &tp.prog,
+                    round,
+                    started,
+                    None,
+                    progress,
+                    &mut convergence,
+                )?;
+                iterations += retry.details().iterations;
+                retry
+            }
+            _ => result,
+        };
         if !result.is_success() {
             last_failure = Some(result);
             break;
@@ -525,6 +570,7 @@ pub fn solve(
             verification,
             ..
         } = best.as_ref().expect("just set");
+        let inset = |p: usize, t: usize, f: f64| local_inset(scene, &bodies, &trajectory, p, t, f);
         let added = options.safe
             && repair(
                 &mut margins,
@@ -532,6 +578,7 @@ pub fn solve(
                 verification,
                 ss,
                 options.outer_sets,
+                &inset,
             );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
@@ -681,14 +728,52 @@ fn elastic_violation(tp: &TrajectoryProgram, result: &MathematicalProgramResult)
         .fold(0.0, f64::max)
 }
 
+/// How much the smoothed sets of pair `p` overstate its clearance at
+/// fraction `s` of segment `t` of `trajectory`: the offset of the static
+/// MOTT query minus the exact distance there, at least 0 (0 when either
+/// query fails).
+fn local_inset(
+    scene: &Scene,
+    bodies: &[CollisionBody],
+    trajectory: &[Vec<f64>],
+    p: usize,
+    t: usize,
+    s: f64,
+) -> f64 {
+    let (Some(&(a, b)), Some(q0), Some(q1)) =
+        (scene.pairs.get(p), trajectory.get(t), trajectory.get(t + 1))
+    else {
+        return 0.0;
+    };
+    let q: Vec<f64> = q0.iter().zip(q1).map(|(x, y)| x + s * (y - x)).collect();
+    let Ok(poses) = scene.body_poses(&q) else {
+        return 0.0;
+    };
+    let solver = mott_geometry::MottSolver::default();
+    let phi =
+        crate::bodies::mott_query(&solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None);
+    let exact = mott_geometry::polytope_distance(
+        &scene.bodies[a].polytope,
+        &poses[a],
+        &scene.bodies[b].polytope,
+        &poses[b],
+    );
+    match (phi, exact) {
+        (Ok(phi), Ok(d)) if (phi.phi - d.phi).is_finite() => (phi.phi - d.phi).max(0.0),
+        _ => 0.0,
+    }
+}
+
 /// The repair of the safe mode (module docs, step 3). Returns true when a
-/// sub-knot was added (the program must be rebuilt).
+/// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
+/// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`.
 fn repair(
     margins: &mut [Vec<f64>],
     subknots: &mut Vec<SubKnot>,
     v: &Verification,
     s: &SafeSettings,
     outer: bool,
+    inset: &dyn Fn(usize, usize, f64) -> f64,
 ) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
     let mut added = false;
@@ -713,17 +798,17 @@ fn repair(
             if here.is_empty() {
                 // Sub-knots at the sampled minimum and spread over the
                 // segment, so that one round covers it.
-                let margin = m[t].max(m[t + 1]) + raise;
                 let mut at = vec![v.segment_argmin[p][t].clamp(0.05, 0.95)];
                 for f in [0.25, 0.5, 0.75] {
                     if at.iter().all(|a| (a - f).abs() >= 0.1) {
                         at.push(f);
                     }
                 }
-                for s in at {
+                for f in at {
+                    let margin = inset(p, t, f) + s.target + s.step;
                     subknots.push(SubKnot {
                         segment: t,
-                        s,
+                        s: f,
                         pair: p,
                         margin,
                     });

@@ -28,13 +28,19 @@ pub const CONTACT_TOLERANCE: f64 = 1e-7;
 /// Conservative-advancement steps per segment and pair before giving up.
 pub const MAX_ADVANCEMENT_STEPS: usize = 2000;
 
+/// A segment that advancement does not certify is also sampled at this
+/// many equal steps, so that its minimum reads the depth of the overlap,
+/// not just the first contact.
+pub const UNCERTIFIED_SAMPLES: usize = 16;
+
 /// Exact clearances of a trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verification {
     /// `clearance[p][t]`: exact signed distance of pair `p` at knot `t`.
     pub clearance: Vec<Vec<f64>>,
     /// `segment_min[p][t]`: the smallest distance sampled on segment
-    /// `t -> t + 1` (the conservative-advancement samples).
+    /// `t -> t + 1` (the conservative-advancement samples and, on a segment
+    /// not certified, [`UNCERTIFIED_SAMPLES`] equally spaced ones).
     pub segment_min: Vec<Vec<f64>>,
     /// `certified[p][t]`: segment `t -> t + 1` is proven free for pair `p`.
     pub certified: Vec<Vec<bool>>,
@@ -175,6 +181,26 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
                 if d < min {
                     min = d;
                     argmin = s;
+                }
+            }
+            if !certified {
+                // Advancement stops at the first contact and says nothing of
+                // how deep the bodies go after it: sample the segment so that
+                // `segment_min` is the deficit the repair needs (measured:
+                // the first contact alone read ~1e-7 m where the bodies
+                // overlapped by centimetres, and the margins grew by the
+                // step only).
+                for i in 1..UNCERTIFIED_SAMPLES {
+                    let si = i as f64 / UNCERTIFIED_SAMPLES as f64;
+                    for (k, qk) in q.iter_mut().enumerate() {
+                        *qk = q0[k] + si * (q1[k] - q0[k]);
+                    }
+                    let ps = scene.body_poses(&q)?;
+                    let di = dist(a, b, &ps[a], &ps[b])?;
+                    if di < min {
+                        min = di;
+                        argmin = si;
+                    }
                 }
             }
             v.segment_min[p][t] = min;

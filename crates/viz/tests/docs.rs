@@ -141,9 +141,6 @@ fn links(md: &str) -> Vec<String> {
     out
 }
 
-/// Pages the index links that other people write; they may not exist yet.
-const PENDING: &[&str] = &["errors.md"];
-
 #[test]
 fn the_docs_index_links_every_page_and_the_links_resolve() {
     let docs = root().join("docs");
@@ -162,11 +159,7 @@ fn the_docs_index_links_every_page_and_the_links_resolve() {
         let text = read(page);
         for target in links(&text) {
             let path = root().join(page).parent().unwrap().join(&target);
-            let pending = PENDING.contains(&target.as_str());
-            assert!(
-                path.exists() || pending,
-                "{page} links {target}, which does not exist"
-            );
+            assert!(path.exists(), "{page} links {target}, which does not exist");
         }
     }
     for needle in ["make demo", "make test"] {
