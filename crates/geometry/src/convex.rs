@@ -19,6 +19,7 @@
 //! ```
 
 use nalgebra::{Matrix3, Point3, Vector3};
+use num_dual::HyperDual64;
 
 /// `(g, grad g, Hessian of g)` at a point.
 pub type Evaluation = (f64, Vector3<f64>, Matrix3<f64>);
@@ -91,4 +92,43 @@ pub trait GenericShape: SmoothConvex {
     fn value_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> T;
     /// `grad g(x)` over `T`.
     fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T>;
+
+    /// The third derivative of `g` at `x` contracted with `v`, the
+    /// symmetric 3 x 3 matrix
+    ///
+    /// ```text
+    ///     T(v)_ac = sum_b v_b d^3 g / dx_a dx_b dx_c   (the derivative of the Hessian along v)
+    /// ```
+    ///
+    /// Default: [`third_contraction_ad`] (hyper-dual numbers through
+    /// [`GenericShape::gradient_t`]); shapes with a closed form override it
+    /// ([`crate::SmoothPolytope`]).
+    fn third_contraction(&self, x: &Vector3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
+        third_contraction_ad(self, x, v)
+    }
+}
+
+/// [`GenericShape::third_contraction`] by automatic differentiation: one
+/// hyper-dual evaluation of `grad g` per lower-triangle entry `(a, c)`
+/// (`x + eps1 e_a + eps2 e_c`), whose `eps1 eps2` parts are
+/// `d^2 grad g / dx_a dx_c`, contracted with `v`. The generic path of every
+/// shape, and the reference of the closed forms in the tests.
+pub fn third_contraction_ad<S: GenericShape + ?Sized>(
+    shape: &S,
+    x: &Vector3<f64>,
+    v: &Vector3<f64>,
+) -> Matrix3<f64> {
+    let mut c = Matrix3::zeros();
+    for a in 0..3 {
+        for b in 0..=a {
+            let mut y: Vector3<HyperDual64> = x.map(HyperDual64::from);
+            y[a].eps1 = 1.0;
+            y[b].eps2 = 1.0;
+            let d = shape.gradient_t(&y);
+            let t = v[0] * d[0].eps1eps2 + v[1] * d[1].eps1eps2 + v[2] * d[2].eps1eps2;
+            c[(a, b)] = t;
+            c[(b, a)] = t;
+        }
+    }
+    c
 }

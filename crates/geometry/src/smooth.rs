@@ -47,6 +47,35 @@
 //! and about a signed distance in metres near the faces. The raw form is
 //! [`SmoothPolytope::raw_value`].
 //!
+//! **Derivatives in closed form.** Write `t_k(x) = c_k . x + d_k` for either
+//! smoothing (`t = s` for the paper's), `f = || t ||_N = (sum_k t_k^N)^(1/N)`
+//! and `u_k = t_k / f` (`|u_k| <= 1`). Then `g = L (f - 1)` and
+//!
+//! ```text
+//!     grad f   = sum_k u_k^(N-1) c_k
+//!     Hess f   = (N-1)/f (S - grad f grad f^T),   S = sum_k u_k^(N-2) c_k c_k^T
+//! ```
+//!
+//! The MOTT Hessians need the third derivative of `g` contracted with a
+//! vector `v` (the derivative of `Hess g` along `v`, a symmetric 3 x 3
+//! matrix, [`GenericShape::third_contraction`]). Along `v`,
+//! `D_v f = grad f . v`, `D_v u_k = (c_k . v - u_k grad f . v) / f` and
+//! `D_v grad f = Hess f v`, so with `W(v) = sum_k u_k^(N-3) (c_k . v) c_k c_k^T`
+//!
+//! ```text
+//!     D_v S      = (N-2)/f (W(v) - (grad f . v) S)
+//!     D_v Hess f = (N-1)/f (D_v S - (Hess f v) grad f^T - grad f (Hess f v)^T)
+//!                  - (grad f . v)/f Hess f
+//! ```
+//!
+//! (for `N = 2` the `D_v S` term vanishes). Every quantity is computed from
+//! `u_k`, obtained as `(t_k / m) / || t / m ||_N` with `m = max_k |t_k|`,
+//! so that no power of a large `|t_k|` overflows at high exponents: one
+//! pass over the facets ([`SmoothPolytope::evaluate_third`]) instead of the
+//! six hyper-dual evaluations of `grad g` of the generic path
+//! ([`crate::convex::third_contraction_ad`], kept as the reference of the
+//! tests).
+//!
 //! The approximation error is known: [`SmoothPolytope::face_insets`] (how
 //! far each facet's support plane moves in), [`SmoothPolytope::vertex_insets`]
 //! (distance of each vertex to the smoothed set) and
@@ -303,6 +332,99 @@ impl SmoothPolytope {
         (f, grad, hess)
     }
 
+    /// `|| t(x) ||_N`, its gradient, its Hessian and the derivative of the
+    /// Hessian along `v` (module docs, "Derivatives in closed form").
+    #[inline]
+    fn norm_eval3(
+        &self,
+        x: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> (f64, Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        const STACK: usize = 64;
+        let mut buf = [0.0f64; STACK];
+        let cached = self.coef.len() <= STACK;
+        let n = self.exponent;
+        let mut m = 0.0f64;
+        for (k, (c, d)) in self.coef.iter().zip(&self.cst).enumerate() {
+            let t = c.dot(x) + d;
+            if cached {
+                buf[k] = t;
+            }
+            m = m.max(t.abs());
+        }
+        if m == 0.0 {
+            return (0.0, Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+        }
+        let t_of = |k: usize| {
+            if cached {
+                buf[k]
+            } else {
+                self.coef[k].dot(x) + self.cst[k]
+            }
+        };
+        let inv_m = 1.0 / m;
+        let mut sum = 0.0;
+        for k in 0..self.coef.len() {
+            sum += (t_of(k) * inv_m).powi(n);
+        }
+        let f = m * sum.powf(1.0 / n as f64);
+        let inv_f = 1.0 / f;
+        let mut grad = Vector3::zeros();
+        // upper triangles of S and W(v)
+        let mut s = Matrix3::<f64>::zeros();
+        let mut w = Matrix3::<f64>::zeros();
+        for (k, c) in self.coef.iter().enumerate() {
+            let q = t_of(k) * inv_f;
+            // the same operations as `norm_eval` for grad and S, so that
+            // the value, gradient and Hessian agree to the last bit
+            let p2 = q.powi(n - 2);
+            let p3 = if n > 2 { q.powi(n - 3) * c.dot(v) } else { 0.0 };
+            grad += c * (p2 * q);
+            for a in 0..3 {
+                let (ca, wa) = (c[a] * p2, c[a] * p3);
+                for b in a..3 {
+                    s[(a, b)] += ca * c[b];
+                    w[(a, b)] += wa * c[b];
+                }
+            }
+        }
+        let gv = grad.dot(v);
+        let n1 = (n - 1) as f64 * inv_f;
+        let n2 = (n - 2) as f64 * inv_f;
+        let mut hess = Matrix3::<f64>::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                let h = (s[(a, b)] - grad[a] * grad[b]) * n1;
+                hess[(a, b)] = h;
+                hess[(b, a)] = h;
+            }
+        }
+        let hv = hess * v;
+        let mut third = Matrix3::<f64>::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                let ds = (w[(a, b)] - gv * s[(a, b)]) * n2;
+                let t = (ds - hv[a] * grad[b] - grad[a] * hv[b]) * n1 - gv * inv_f * hess[(a, b)];
+                third[(a, b)] = t;
+                third[(b, a)] = t;
+            }
+        }
+        (f, grad, hess, third)
+    }
+
+    /// `g(x)`, `grad g`, `Hess g` and the third derivative of `g` contracted
+    /// with `v` ([`GenericShape::third_contraction`]), in closed form and one
+    /// pass over the facets (module docs, "Derivatives in closed form").
+    pub fn evaluate_third(
+        &self,
+        x: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> (f64, Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        let (f, g, h, t) = self.norm_eval3(x, v);
+        let l = self.scale;
+        (l * (f - 1.0), g * l, h * l, t * l)
+    }
+
     /// Damped Newton on the convex `|| t(x) ||_N` from `x0`.
     fn minimize_norm(&self, x0: Vector3<f64>) -> (Vector3<f64>, f64) {
         let mut x = x0;
@@ -461,5 +583,9 @@ impl GenericShape for SmoothPolytope {
     }
     fn gradient_t<T: nalgebra::RealField + Copy + From<f64>>(&self, x: &Vector3<T>) -> Vector3<T> {
         self.norm_t(x).1 * T::from(self.scale)
+    }
+    /// The closed form of the module docs ([`SmoothPolytope::evaluate_third`]).
+    fn third_contraction(&self, x: &Vector3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
+        self.evaluate_third(x, v).3
     }
 }

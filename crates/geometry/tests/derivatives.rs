@@ -3,11 +3,12 @@
 mod common;
 
 use common::{fd_gradient, fd_jacobian_3, scene};
+use mott_geometry::convex::third_contraction_ad;
 use mott_geometry::mott::{self, FullUnknowns, LiteralUnknowns};
 use mott_geometry::{
-    Ellipsoid, GenericShape, Pose, SmoothConvex, SmoothPolytope, Smoothing, Sphere,
+    Ellipsoid, GenericShape, Polytope, Pose, SmoothConvex, SmoothPolytope, Smoothing, Sphere,
 };
-use nalgebra::{Point3, Rotation3, SVector, Vector3};
+use nalgebra::{Matrix3, Point3, Rotation3, SVector, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -175,4 +176,133 @@ fn literal_jacobian_matches_fd_and_is_rank_deficient() {
     let sv = jac.svd(false, false).singular_values;
     let rank = sv.iter().filter(|&&s| s > 1e-8 * sv.max()).count();
     assert_eq!(rank, 10, "singular values {sv}");
+}
+
+/// Central finite difference of the Hessian along `v`.
+fn fd_hessian_along<S: SmoothConvex>(
+    s: &S,
+    x: &Vector3<f64>,
+    v: &Vector3<f64>,
+    h: f64,
+) -> Matrix3<f64> {
+    (s.hessian(&(x + v * h)) - s.hessian(&(x - v * h))) / (2.0 * h)
+}
+
+/// The closed-form third derivative of the smoothed polytopes
+/// (`SmoothPolytope::evaluate_third`, `third_contraction`) against the
+/// hyper-dual path and against finite differences of the analytic Hessian,
+/// at points inside, on and outside the set (also far outside, where the
+/// largest `t_k` is large), several `rho`, both smoothings.
+#[test]
+fn smoothed_polytope_third_derivatives() {
+    let sc = scene();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut polys: Vec<Polytope> = [0usize, 5, 61, 90]
+        .iter()
+        .map(|&p| sc.pairs[p][0].polytope.clone())
+        .collect();
+    polys.push(Polytope::cuboid(Vector3::new(0.3, 0.1, 0.05)).unwrap());
+    let mut checked = 0;
+    for (i, poly) in polys.iter().enumerate() {
+        for rho in [1u32, 2, 3, 5, 9, 20] {
+            for sm in [Smoothing::Paper, Smoothing::OneSided] {
+                let Ok(s) = SmoothPolytope::new(poly, rho, sm) else {
+                    continue;
+                };
+                let c = s.interior_point().coords;
+                let size = s.size();
+                for j in 0..12 {
+                    let d = Vector3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    )
+                    .normalize();
+                    let (xs, _) = mott_geometry::barrier::support(&s, &d).unwrap();
+                    let (x, place) = match j % 4 {
+                        0 => (c + (xs - c) * rng.random_range(0.2..0.95), "inside"),
+                        1 => (xs, "on"),
+                        2 => (xs + d * (0.05 * size), "outside"),
+                        _ => (xs + d * (3.0 * size), "far outside"),
+                    };
+                    let v = Vector3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    );
+                    let what = format!("polytope {i} rho {rho} {} {place}", sm.name());
+                    let (g, dg, h, t) = s.evaluate_third(&x, &v);
+                    let (g0, dg0, h0) = s.evaluate(&x);
+                    assert!(
+                        g == g0 && dg == dg0 && h == h0,
+                        "{what}: evaluate_third's value, gradient or Hessian"
+                    );
+                    assert_eq!(s.third_contraction(&x, &v), t, "{what}");
+                    let ad = third_contraction_ad(&s, &x, &v);
+                    let scale = ad.norm().max(1e-12);
+                    // Far outside, one t_k dominates and Hess f = (N-1)/f (S -
+                    // grad f grad f^T) is a difference of nearly equal terms
+                    // (in both paths): rounding is relative to the size of
+                    // the terms, L N^2 |c|^3 |v| / f^2 (L N |c|^2 / f for the
+                    // Hessian), not to the result.
+                    let n = sm.exponent(rho) as f64;
+                    let f = g0 / s.scale() + 1.0;
+                    let cmax = s.ybar().iter().fold(0.0f64, |m, &y| m.max(2.0 / y));
+                    let hterms = s.scale() * n * cmax * cmax / f;
+                    let tterms = hterms * n * cmax * v.norm() / f;
+                    assert!(
+                        (t - ad).norm() <= 1e-9 * scale + 1e-14 * tterms,
+                        "{what}: closed form\n{t}\nvs hyper-dual\n{ad}\ndiff {:e} scale {scale:e}",
+                        (t - ad).norm()
+                    );
+                    assert!(
+                        (t - t.transpose()).norm() <= 1e-12 * scale,
+                        "{what}: not symmetric"
+                    );
+                    // FD step: t_k^N changes by the factor e along a step
+                    // of 1 / (N |c_k|), so the step is a small part of it.
+                    let step = 1e-3 / (n * cmax * v.norm());
+                    let fd = fd_hessian_along(&s, &x, &v, step);
+                    assert!(
+                        (t - fd).norm() <= 1e-5 * scale + 1e-13 * hterms / step,
+                        "{what}: closed form\n{t}\nvs FD\n{fd}\ndiff {:e} scale {scale:e} hterms {hterms:e} step {step:e} h {:e}",
+                        (t - fd).norm(),
+                        h0.norm()
+                    );
+                    // full symmetry: T(e_a)_bc = T(e_b)_ac
+                    let te: Vec<Matrix3<f64>> = (0..3)
+                        .map(|a| s.third_contraction(&x, &Vector3::ith(a, 1.0)))
+                        .collect();
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            for cc in 0..3 {
+                                assert!(
+                                    (te[a][(b, cc)] - te[b][(a, cc)]).abs()
+                                        <= 1e-10 * te[a].norm() + 1e-14 * tterms / v.norm(),
+                                    "{what}: third derivative not symmetric"
+                                );
+                            }
+                        }
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 400, "only {checked} points checked");
+}
+
+/// The default (hyper-dual) third derivative of quadratic shapes is zero.
+#[test]
+fn quadratic_shapes_have_no_third_derivative() {
+    let s = Sphere::new(Point3::new(0.1, -0.2, 0.3), 0.7).unwrap();
+    let e = Ellipsoid::new(
+        Point3::new(0.1, 0.2, 0.3),
+        Rotation3::from_euler_angles(0.3, -0.4, 1.1),
+        Vector3::new(0.5, 0.2, 0.1),
+    )
+    .unwrap();
+    let (x, v) = (Vector3::new(0.3, 0.1, -0.2), Vector3::new(-1.0, 0.5, 0.2));
+    assert_eq!(s.third_contraction(&x, &v), Matrix3::zeros());
+    assert_eq!(e.third_contraction(&x, &v), Matrix3::zeros());
 }
