@@ -8,12 +8,26 @@
 //! `grad g(u)` (full-rank form) or the unit normal `grad g / |grad g|`
 //! (the paper's literal form), seen in the world as `V = R_L(q) d(u)`.
 //! Second derivatives of `V` with respect to `u` need the third derivatives
-//! of `g`; they come from hyper-dual numbers through
-//! [`GenericShape::gradient_t`].
+//! of `g`, as the contraction `C(w) = sum_b w_b d^2 d_b / du du` with a
+//! body-frame weight `w`. They are in closed form
+//! ([`SmoothPolytope::evaluate_third`], the curvature floor adds nothing
+//! since it is quadratic): for `d = grad g`, `C(w) = T(w)`, the third
+//! derivative of `g` contracted with `w`; for `d = n = G / nu`
+//! (`G = grad g`, `H = Hess g`, `nu = |G|`, `beta = w . n`),
+//!
+//! ```text
+//!     C(w) = T((w - beta n) / nu) - (H w (H n)^T + H n (H w)^T) / nu^2
+//!            + 3 beta H n (H n)^T / nu^2 - beta H H / nu^2
+//! ```
+//!
+//! (the second derivatives of `w . G / |G|`). The tests check both against
+//! hyper-dual numbers through [`GenericShape::gradient_t`] (the generic
+//! path, `field_contraction_ad`) and finite differences.
 
 use mott_geometry::{GenericShape, Polytope, SmoothConvex, SmoothPolytope};
 use mott_kinematics::LinkId;
 use nalgebra::{Matrix3, Vector3};
+#[cfg(test)]
 use num_dual::HyperDual64;
 use std::sync::Arc;
 
@@ -128,6 +142,30 @@ impl GenericShape for BodyShape {
         let d = x - self.center.map(T::from);
         self.inner.gradient_t(x) + d * T::from(2.0 * self.k)
     }
+    /// The smoothed polytope's closed form (the floor is quadratic).
+    fn third_contraction(&self, x: &Vector3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
+        self.inner.third_contraction(x, v)
+    }
+}
+
+impl BodyShape {
+    /// `g(x)`, `grad g`, `Hess g` and the third derivative of `g`
+    /// contracted with `v` ([`GenericShape::third_contraction`]), in one
+    /// pass over the facets ([`SmoothPolytope::evaluate_third`]).
+    pub fn evaluate_third(
+        &self,
+        x: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> (f64, Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        let (g, grad, hess, third) = self.inner.evaluate_third(x, v);
+        let d = x - self.center;
+        (
+            g + self.k * d.norm_squared() - self.offset,
+            grad + d * (2.0 * self.k),
+            hess + Matrix3::identity() * (2.0 * self.k),
+            third,
+        )
+    }
 }
 
 /// A collision body of a trajectory problem.
@@ -189,9 +227,49 @@ pub(crate) fn field_at(shape: &BodyShape, field: DirectionField, u: &Vector3<f64
     }
 }
 
-/// `C(w) = sum_b w_b d^2 d_b / du du` (3 x 3, symmetric), by hyper-dual
-/// numbers: one evaluation of `grad g` per lower-triangle entry.
-pub(crate) fn field_contraction(
+/// The field at `u` ([`field_at`]) and `C(w) = sum_b w_b d^2 d_b / du du`
+/// (3 x 3, symmetric) in closed form (module docs): one pass over the
+/// facets for `d = grad g`, two for the unit normal.
+pub(crate) fn field_and_contraction(
+    shape: &BodyShape,
+    field: DirectionField,
+    u: &Vector3<f64>,
+    w: &Vector3<f64>,
+) -> (FieldAt, Matrix3<f64>) {
+    match field {
+        DirectionField::Gradient => {
+            let (g, grad, hess, third) = shape.evaluate_third(u, w);
+            let at = FieldAt {
+                g,
+                grad,
+                hess,
+                d: grad,
+                dd: hess,
+            };
+            (at, third)
+        }
+        DirectionField::UnitNormal => {
+            let at = field_at(shape, field, u);
+            let nu = at.grad.norm();
+            let n = at.d;
+            let beta = w.dot(&n);
+            let inv2 = 1.0 / (nu * nu);
+            let (hn, hw) = (at.hess * n, at.hess * w);
+            let t = shape.third_contraction(u, &((w - n * beta) / nu));
+            let cross = hw * hn.transpose();
+            let c = t - (cross + cross.transpose()) * inv2
+                + hn * hn.transpose() * (3.0 * beta * inv2)
+                - at.hess * at.hess * (beta * inv2);
+            (at, c)
+        }
+    }
+}
+
+/// `C(w)` of [`field_and_contraction`] by hyper-dual numbers (one
+/// evaluation of `grad g` per lower-triangle entry): the generic path, the
+/// reference of the tests.
+#[cfg(test)]
+pub(crate) fn field_contraction_ad(
     shape: &BodyShape,
     field: DirectionField,
     u: &Vector3<f64>,
@@ -214,4 +292,151 @@ pub(crate) fn field_contraction(
         }
     }
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mott_geometry::Smoothing;
+    use mott_geometry::barrier::support;
+    use nalgebra::Point3;
+
+    /// A deterministic generator of numbers in [-1, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+        fn vec(&mut self) -> Vector3<f64> {
+            Vector3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    fn polytopes() -> Vec<Polytope> {
+        let wedge = [
+            [0.0, 0.0, 0.0],
+            [0.4, 0.05, 0.0],
+            [0.1, 0.3, 0.02],
+            [0.05, 0.1, 0.25],
+            [0.3, 0.25, 0.2],
+            [0.2, -0.05, 0.15],
+        ]
+        .map(|p| Point3::new(p[0], p[1], p[2]));
+        vec![
+            Polytope::cuboid_at(Vector3::new(0.1, -0.2, 0.05), Vector3::new(0.2, 0.1, 0.05))
+                .unwrap(),
+            Polytope::from_vertices(&wedge).unwrap(),
+        ]
+    }
+
+    /// `C(w)` by central differences of `w^T dd/du` (column `c` is the
+    /// derivative along `e_c`).
+    fn fd_contraction(
+        shape: &BodyShape,
+        field: DirectionField,
+        u: &Vector3<f64>,
+        w: &Vector3<f64>,
+        h: f64,
+    ) -> Matrix3<f64> {
+        let mut c = Matrix3::zeros();
+        for k in 0..3 {
+            let e = Vector3::ith(k, h);
+            let dp = field_at(shape, field, &(u + e)).dd.transpose() * w;
+            let dm = field_at(shape, field, &(u - e)).dd.transpose() * w;
+            c.set_column(k, &((dp - dm) / (2.0 * h)));
+        }
+        c
+    }
+
+    /// The closed-form contractions of both direction fields against the
+    /// hyper-dual path and finite differences, at points inside, on and
+    /// outside the bodies, with and without the curvature floor, inner and
+    /// outer sets, several `rho`, both smoothings; the field is
+    /// `field_at`'s.
+    #[test]
+    fn closed_form_contraction_matches_hyper_dual_and_fd() {
+        let mut rng = Lcg(3);
+        let mut checked = 0;
+        for poly in polytopes() {
+            for rho in [1u32, 2, 3, 6, 9] {
+                for sm in [Smoothing::Paper, Smoothing::OneSided] {
+                    let inner = SmoothPolytope::new(&poly, rho, sm).unwrap();
+                    for (gamma, outer) in [(0.0, false), (0.1, false), (1.0, true)] {
+                        let shape = BodyShape::new(inner.clone(), gamma, outer);
+                        let c = shape.interior_point().coords;
+                        let n = sm.exponent(rho) as f64;
+                        let cmax = inner.ybar().iter().fold(0.0f64, |m, &y| m.max(2.0 / y));
+                        for j in 0..9 {
+                            let d = rng.vec().normalize();
+                            let (xs, _) = support(&shape, &d).unwrap();
+                            let (u, place) = match j % 3 {
+                                0 => (c + (xs - c) * (0.6 + 0.35 * rng.next()), "inside"),
+                                1 => (xs, "on"),
+                                _ => (xs + d * (0.1 * shape.size()), "outside"),
+                            };
+                            let w = rng.vec();
+                            for field in [DirectionField::Gradient, DirectionField::UnitNormal] {
+                                let what = format!(
+                                    "rho {rho} {} gamma {gamma} outer {outer} {place} {field:?}",
+                                    sm.name()
+                                );
+                                let (at, cw) = field_and_contraction(&shape, field, &u, &w);
+                                let at0 = field_at(&shape, field, &u);
+                                assert!(
+                                    at.g == at0.g
+                                        && at.grad == at0.grad
+                                        && at.hess == at0.hess
+                                        && at.d == at0.d
+                                        && at.dd == at0.dd,
+                                    "{what}: field"
+                                );
+                                let ad = field_contraction_ad(&shape, field, &u, &w);
+                                let scale = ad.norm().max(1e-12);
+                                // Outside the smoothed set (the outer sets'
+                                // surfaces are) Hess g is a difference of
+                                // nearly equal terms, in both paths: rounding
+                                // is relative to the size of the terms.
+                                // (Sizes of the terms of Hess g and of C(w).)
+                                let f = inner.value(&u) / inner.scale() + 1.0;
+                                let hterms = inner.scale() * n * cmax * cmax / f;
+                                let tterms = hterms * n * cmax * w.norm() / f;
+                                let nu = at.grad.norm();
+                                let (h_round, c_round) = match field {
+                                    DirectionField::Gradient => (hterms * w.norm(), tterms),
+                                    DirectionField::UnitNormal => (
+                                        hterms * w.norm() / nu,
+                                        tterms / nu + hterms * hterms * w.norm() / (nu * nu),
+                                    ),
+                                };
+                                assert!(
+                                    (cw - ad).norm() <= 1e-9 * scale + 1e-14 * c_round,
+                                    "{what}: closed form\n{cw}\nvs hyper-dual\n{ad}"
+                                );
+                                assert!(
+                                    (cw - cw.transpose()).norm() <= 1e-12 * scale,
+                                    "{what}: not symmetric"
+                                );
+                                // a small part of the length scales of t^N
+                                // and of the normal (the curvature radius)
+                                let radius = at.grad.norm() / at.hess.norm();
+                                let step = 1e-3 * (1.0 / (n * cmax)).min(radius);
+                                let fd = fd_contraction(&shape, field, &u, &w, step);
+                                assert!(
+                                    (cw - fd).norm() <= 1e-5 * scale + 1e-13 * h_round / step,
+                                    "{what}: closed form\n{cw}\nvs FD\n{fd}\n{:e}",
+                                    (cw - fd).norm() / scale
+                                );
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 2 * 5 * 2 * 3 * 9 * 2);
+    }
 }

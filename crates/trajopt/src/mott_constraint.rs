@@ -35,7 +35,7 @@
 //! `d2 (mu . R d(u)) / dq_k du = m_k (mu x w_k)^T R dd/du`, and the same
 //! with `dd/du = I` for points.
 
-use crate::bodies::{CollisionBody, DirectionField, field_at, field_contraction};
+use crate::bodies::{CollisionBody, DirectionField, field_and_contraction, field_at};
 use mott_kinematics::{JointKind, LinkId, Model, Workspace};
 use mott_program::{EvalError, Evaluator};
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Point3, Vector3};
@@ -618,9 +618,11 @@ impl KnotMott {
         let mu_x = v3(e_x);
         let (ga_w, gb_w) = (l[e_g], l[e_g + 1]);
         let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
-        let fa = field_at(&ba.shape, field, &z.ua);
-        let fb = field_at(&bb.shape, field, &z.ub);
         let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
+        // The fields and the third derivatives of g through them, contracted
+        // with the body-frame weights (closed form).
+        let (fa, ca) = field_and_contraction(&ba.shape, field, &z.ua, &(ra.transpose() * mu_a));
+        let (fb, cb) = field_and_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b));
         let nqc = layout.q.len();
         let zc = |i: usize| nqc + i;
         s.block_hess.fill(0.0);
@@ -667,10 +669,8 @@ impl KnotMott {
 
         // u-u: third derivatives of g through the direction field, and
         // the Hessians of g.
-        let ca =
-            field_contraction(&ba.shape, field, &z.ua, &(ra.transpose() * mu_a)) + fa.hess * ga_w;
-        let cb =
-            field_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b)) + fb.hess * gb_w;
+        let ca = ca + fa.hess * ga_w;
+        let cb = cb + fb.hess * gb_w;
         for r in 0..3 {
             for c in 0..3 {
                 s.block_hess[(zc(UA + r), zc(UA + c))] += ca[(r, c)];
