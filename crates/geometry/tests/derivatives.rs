@@ -204,7 +204,7 @@ fn smoothed_polytope_third_derivatives() {
     polys.push(Polytope::cuboid(Vector3::new(0.3, 0.1, 0.05)).unwrap());
     let mut checked = 0;
     for (i, poly) in polys.iter().enumerate() {
-        for rho in [1u32, 2, 3, 5, 9, 20] {
+        for rho in [1u32, 2, 3, 5, 9, 20, 100] {
             for sm in [Smoothing::Paper, Smoothing::OneSided] {
                 let Ok(s) = SmoothPolytope::new(poly, rho, sm) else {
                     continue;
@@ -244,27 +244,33 @@ fn smoothed_polytope_third_derivatives() {
                     // grad f grad f^T) is a difference of nearly equal terms
                     // (in both paths): rounding is relative to the size of
                     // the terms, L N^2 |c|^3 |v| / f^2 (L N |c|^2 / f for the
-                    // Hessian), not to the result.
+                    // Hessian), not to the result, and u_k^(N-3) multiplies
+                    // the relative rounding of u_k by N.
                     let n = sm.exponent(rho) as f64;
                     let f = g0 / s.scale() + 1.0;
                     let cmax = s.ybar().iter().fold(0.0f64, |m, &y| m.max(2.0 / y));
                     let hterms = s.scale() * n * cmax * cmax / f;
                     let tterms = hterms * n * cmax * v.norm() / f;
                     assert!(
-                        (t - ad).norm() <= 1e-9 * scale + 1e-14 * tterms,
-                        "{what}: closed form\n{t}\nvs hyper-dual\n{ad}\ndiff {:e} scale {scale:e}",
+                        (t - ad).norm() <= 1e-9 * scale + 1e-15 * n * tterms,
+                        "{what}: closed form\n{t}\nvs hyper-dual\n{ad}\ndiff {:e} scale {scale:e} tterms {tterms:e}",
                         (t - ad).norm()
                     );
                     assert!(
                         (t - t.transpose()).norm() <= 1e-12 * scale,
                         "{what}: not symmetric"
                     );
-                    // FD step: t_k^N changes by the factor e along a step
-                    // of 1 / (N |c_k|), so the step is a small part of it.
-                    let step = 1e-3 / (n * cmax * v.norm());
-                    let fd = fd_hessian_along(&s, &x, &v, step);
+                    // FD step: a small part of the length scales, 1 / (N |c_k|)
+                    // (along which t_k^N changes by the factor e) and
+                    // |grad g| / |Hess g| (near the minimum of the norm).
+                    let radius = dg0.norm() / h0.norm().max(1e-300);
+                    let step = 1e-3 * (1.0 / (n * cmax)).min(radius) / v.norm();
+                    // (Richardson extrapolation: O(step^4))
+                    let fd = (fd_hessian_along(&s, &x, &v, step / 2.0) * 4.0
+                        - fd_hessian_along(&s, &x, &v, step))
+                        / 3.0;
                     assert!(
-                        (t - fd).norm() <= 1e-5 * scale + 1e-13 * hterms / step,
+                        (t - fd).norm() <= 1e-5 * scale + 1e-14 * n.max(10.0) * hterms / step,
                         "{what}: closed form\n{t}\nvs FD\n{fd}\ndiff {:e} scale {scale:e} hterms {hterms:e} step {step:e} h {:e}",
                         (t - fd).norm(),
                         h0.norm()
@@ -278,7 +284,7 @@ fn smoothed_polytope_third_derivatives() {
                             for cc in 0..3 {
                                 assert!(
                                     (te[a][(b, cc)] - te[b][(a, cc)]).abs()
-                                        <= 1e-10 * te[a].norm() + 1e-14 * tterms / v.norm(),
+                                        <= 1e-10 * te[a].norm() + 1e-15 * n * tterms / v.norm(),
                                     "{what}: third derivative not symmetric"
                                 );
                             }

@@ -424,7 +424,10 @@ mod tests {
                                 // and of the normal (the curvature radius)
                                 let radius = at.grad.norm() / at.hess.norm();
                                 let step = 1e-3 * (1.0 / (n * cmax)).min(radius);
-                                let fd = fd_contraction(&shape, field, &u, &w, step);
+                                // (Richardson extrapolation: O(step^4))
+                                let fd = (fd_contraction(&shape, field, &u, &w, step / 2.0) * 4.0
+                                    - fd_contraction(&shape, field, &u, &w, step))
+                                    / 3.0;
                                 assert!(
                                     (cw - fd).norm() <= 1e-5 * scale + 1e-13 * h_round / step,
                                     "{what}: closed form\n{cw}\nvs FD\n{fd}\n{:e}",
