@@ -57,8 +57,8 @@ bench: deps
 
 ## Valgrind memcheck of the tests that cross into C (Ipopt, NLopt, the
 ## panics caught in callbacks, 8 threads, a whole solve): no invalid read
-## or write, no block definitely lost. About 5 minutes on 2 cores after the
-## build; `scripts/check-memory.sh --quick` skips the two slowest jobs.
+## or write, no block definitely lost. Measured 15 minutes on 2 cores under
+## load; `scripts/check-memory.sh --quick` skips the two slowest jobs.
 check-memory: deps
 	$(call apt_install,check-memory,valgrind)
 	scripts/check-memory.sh

@@ -22,7 +22,9 @@
 # no use of uninitialised values, no bad free) and no block "definitely
 # lost", and the program itself succeeds. Suppressions, each with the
 # reason, are in scripts/valgrind.supp. Logs: $TARGET/check-memory/*.log.
-# Takes about 5 minutes on 2 cores (1 with --quick), after the build.
+# Measured: 15 minutes of memcheck runs on 2 cores with a load average of
+# about 5 from other builds (the fault matrix 7 of them; --quick skips it
+# and the threads), after the build.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."

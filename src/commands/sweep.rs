@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
-//!            [--json] [--quiet]
+//!            [--json] [--quiet] [--save-failures DIR]
 //! ```
 //!
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
@@ -27,8 +27,10 @@
 //! between the knots), the distribution of the exact clearance, the spread
 //! of the solve times, and every failure with its status and reason; an
 //! error of the solve itself is a failure too, never skipped. `--json`
-//! prints all of it, per variant, as one JSON object. The exit status is
-//! 0 when the sweep ran, whatever the success rate.
+//! prints all of it, per variant, as one JSON object; `--save-failures
+//! DIR` writes the scene file of every failed variant, so that `mott solve
+//! DIR/drone-K.json --verbose` reproduces it. The exit status is 0 when
+//! the sweep ran, whatever the success rate.
 
 use super::CmdResult;
 use super::progress::BatchProgress;
@@ -64,6 +66,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write the scene file of every failed variant into this directory
+    /// (`drone-K.json`, `dual_arm-K.json`), to reproduce it with `mott solve`.
+    #[arg(long = "save-failures", value_name = "DIR")]
+    pub save_failures: Option<std::path::PathBuf>,
 }
 
 /// Draws per variant before giving up.
@@ -165,10 +171,11 @@ fn refusal_reason(e: &SceneError) -> String {
     }
 }
 
-/// Makes variant `index` of `family` from the bundled scene: the file,
-/// what was changed, and the draws refused on the way (with reasons).
+/// Makes variant `index` of `family` from the bundled scene: the scene
+/// and its file, what was changed, and the draws refused on the way (with
+/// reasons).
 type Draw = (
-    Option<mott_trajopt::scene::Scene>,
+    Option<(mott_trajopt::scene::Scene, SceneFile)>,
     Vec<(String, Vec<f64>)>,
     Vec<String>,
 );
@@ -221,7 +228,7 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
         }
         let origin = format!("<{family} variant {index}>");
         match loader.build(&file, &origin, None) {
-            Ok(scene) => return Ok((Some(scene), changes, refused)),
+            Ok(scene) => return Ok((Some((scene, file)), changes, refused)),
             Err(e) => refused.push(refusal_reason(&e)),
         }
     }
@@ -259,7 +266,7 @@ fn run_variant(
     r.refused_draws = refused.len();
     refusals.extend(refused);
     r.perturbation = changes;
-    let Some(scene) = scene else {
+    let Some((scene, file)) = scene else {
         r.status = "no valid draw".into();
         r.failure = Some(format!(
             "{MAX_DRAWS} draws in a row were refused by the scene loader"
@@ -289,6 +296,18 @@ fn run_variant(
             r.status = "error".into();
             r.failure = Some(e.to_string());
             r.solve_ms = started.elapsed().as_secs_f64() * 1e3;
+        }
+    }
+    if let (false, Some(dir)) = (r.success, &args.save_failures) {
+        let path = dir.join(format!("{family}-{index}.json"));
+        let written = std::fs::create_dir_all(dir)
+            .map_err(|e| e.to_string())
+            .and_then(|()| serde_json::to_string_pretty(&file).map_err(|e| e.to_string()))
+            .and_then(|text| std::fs::write(&path, text + "\n").map_err(|e| e.to_string()));
+        if let Err(e) = written {
+            // The sweep goes on; the failure line says the file is missing.
+            let reason = r.failure.take().unwrap_or_default();
+            r.failure = Some(format!("{reason} (not saved to {}: {e})", path.display()));
         }
     }
     r
@@ -484,6 +503,30 @@ mod tests {
             joint_spread: 0.15,
             json: false,
             quiet: true,
+            save_failures: None,
+        }
+    }
+
+    /// What `--save-failures` writes loads again as the same scene.
+    #[test]
+    fn a_saved_variant_loads_as_the_same_scene() {
+        for family in ["drone", "dual_arm"] {
+            let (drawn, _, _) = draw_variant(family, 3, &args(5)).unwrap();
+            let (scene, file) = drawn.expect("a valid draw");
+            let text = serde_json::to_string_pretty(&file).unwrap();
+            let again = SceneFile::parse(&text, "saved").unwrap();
+            let loaded = crate::commands::scenes::loader()
+                .build(&again, "saved", None)
+                .unwrap();
+            assert_eq!(loaded.start, scene.start, "{family}");
+            assert_eq!(loaded.goal, scene.goal, "{family}");
+            // The moved obstacles are where they were.
+            let clear = |s: &mott_trajopt::scene::Scene| s.exact_clearances(&s.start).unwrap();
+            assert_eq!(clear(&loaded), clear(&scene), "{family}");
+            for (a, b) in loaded.bodies.iter().zip(&scene.bodies) {
+                assert_eq!(a.name, b.name);
+                assert_eq!(a.polytope.vertices(), b.polytope.vertices(), "{family}: {}", a.name);
+            }
         }
     }
 
@@ -495,7 +538,7 @@ mod tests {
             for index in 0..4 {
                 let (a, changes, _) = draw_variant(family, index, &args(5)).unwrap();
                 let (b, again, _) = draw_variant(family, index, &args(5)).unwrap();
-                let (a, b) = (a.expect("a valid draw"), b.unwrap());
+                let (a, b) = (a.expect("a valid draw").0, b.unwrap().0);
                 assert_eq!(changes, again, "{family} {index}: not reproducible");
                 assert_eq!(a.start, b.start);
                 assert_eq!(a.goal, b.goal);
