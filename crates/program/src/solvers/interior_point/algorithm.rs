@@ -949,8 +949,20 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// Factorizes with Ipopt's inertia correction: `delta_w` is raised
     /// until the inertia is `(n, m)`; a numerically singular matrix first
     /// gets `delta_c > 0`.
+    ///
+    /// The first trial is `delta_w = 0` until a correction has been needed;
+    /// from then on it is `max(delta_w_min, kappa_w^- delta_w_last)` (as
+    /// Ipopt does once it considers the Hessian degenerate), so an
+    /// iteration whose Hessian is again indefinite does not spend a
+    /// factorization on the unperturbed matrix. A first trial with the
+    /// right inertia is kept (no refactorization), and the last successful
+    /// `delta_w` is remembered.
     fn factorize_with_correction(&mut self, resto: bool) -> Result<(), ()> {
-        self.delta_w = 0.0;
+        self.delta_w = if self.delta_w_last > 0.0 {
+            DW_MIN.max(KW_MINUS * self.delta_w_last)
+        } else {
+            0.0
+        };
         self.delta_c = 0.0;
         loop {
             self.assemble(resto);

@@ -23,8 +23,11 @@
 //!   regularization, iterative refinement) every iteration.
 //! - **Inertia correction.** The signs of `D` give the inertia; unless it
 //!   is `(n, m, 0)` (the Newton step is a descent direction), `dw` is raised
-//!   as in Ipopt (1e-4 first, then x8 or x100, starting next time from a
-//!   third of the last value); a numerically singular matrix gets
+//!   as in Ipopt (1e-4 first, then x8 or x100); once a correction has been
+//!   needed, every later iteration's first trial is a third of the last
+//!   `dw` (not `dw = 0`), kept without refactorization when its inertia is
+//!   right, which saves a factorization per iteration on problems whose
+//!   Hessian stays indefinite; a numerically singular matrix gets
 //!   `dc = 1e-8 mu^(1/4)`.
 //! - **Filter line search.** Steps keep a fraction `tau = max(0.99, 1 -
 //!   mu)` to the bounds; a trial point is accepted if the filter of
