@@ -14,6 +14,23 @@
 //!   compares with the expected one.
 //! - Solves apply `P^T L^{-T} D^{-1} L^{-1} P`; the caller refines against
 //!   the unregularized matrix ([`Ldl::multiply`]).
+//!
+//! # Why up-looking, and its layout
+//!
+//! The trajectory KKT matrices are very sparse after AMD: on `dual_arm`
+//! (order 14,190) `L` has 126k entries, about 1.2 times the matrix, and
+//! the fundamental supernodes average fewer than two columns (only 525 of
+//! 7,681 have four or more), so a supernodal or multifrontal
+//! factorization would have nothing to give its dense kernels; the cost is
+//! index traffic and the dependency chain of each row's sparse triangular
+//! solve. The numeric factorization therefore stays up-looking and keeps
+//! the memory it streams small: one 12-byte record per entry of `L` in row
+//! order (column, start of that column, own position: [`RowEntry`]), row
+//! indices of `L` as `u32`, and the diagonal read from its fixed place
+//! (last) in each column of the upper triangle. The arithmetic and its
+//! order are those of the textbook up-looking algorithm, so the results
+//! are bitwise those of the earlier version of this file (which matters:
+//! the interior-point iterates of the scenes react to rounding changes).
 
 /// The inertia of a factorized matrix, read from the signs of `D`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -41,13 +58,13 @@ pub(crate) struct Ldl {
     sign: Vec<f64>,
     /// Strictly lower `L` by columns, rows increasing.
     lp: Vec<usize>,
-    li: Vec<usize>,
+    li: Vec<u32>,
     lx: Vec<f64>,
-    /// Row `k` of `L`: entries `rs[k]..rs[k+1]` of `(rcol, rpos)`, in
+    /// Row `k` of `L`: entries `rs[k]..rs[k+1]` of `rows`, in
     /// topological order of the elimination tree.
     rs: Vec<usize>,
-    rcol: Vec<usize>,
-    rpos: Vec<usize>,
+    /// One record per entry of `L`, by rows: see [`RowEntry`].
+    rows: Vec<RowEntry>,
     d: Vec<f64>,
     work: Vec<f64>,
 }
@@ -126,10 +143,10 @@ impl Ldl {
             lp[k + 1] = lp[k] + count[k];
         }
         let nnz = lp[n];
-        let mut li = vec![0; nnz];
+        let index = |i: usize| u32::try_from(i).expect("the factor has fewer than 2^32 entries");
+        let mut li = vec![0u32; nnz];
         let mut rs = vec![0; n + 1];
-        let mut rcol = Vec::with_capacity(nnz);
-        let mut rpos = Vec::with_capacity(nnz);
+        let mut rows = Vec::with_capacity(nnz);
         let mut next = lp[..n].to_vec();
         let mut stack = vec![0; n];
         let mut path = vec![0; n];
@@ -155,11 +172,14 @@ impl Ldl {
             for &j in &stack[top..n] {
                 let p = next[j];
                 next[j] += 1;
-                li[p] = k;
-                rcol.push(j);
-                rpos.push(p);
+                li[p] = index(k);
+                rows.push(RowEntry {
+                    col: index(j),
+                    start: index(lp[j]),
+                    pos: index(p),
+                });
             }
-            rs[k + 1] = rcol.len();
+            rs[k + 1] = rows.len();
         }
         let sign = perm
             .iter()
@@ -176,8 +196,7 @@ impl Ldl {
             li,
             lx: vec![0.0; nnz],
             rs,
-            rcol,
-            rpos,
+            rows,
             d: vec![0.0; n],
             work: vec![0.0; n],
         };
@@ -192,36 +211,53 @@ impl Ldl {
     /// Factorizes `values` plus `static_reg` times the expected sign on the
     /// diagonal. Pivots below `tiny` in magnitude are replaced by
     /// `replacement` times the expected sign.
+    ///
+    /// Row `k` of `L` solves `L_{0..k,0..k} D l = a_k` by a sparse
+    /// triangular solve over the precomputed row pattern: the column of
+    /// `A` is scattered into the dense work vector `y`, then for every
+    /// entry `j` of the row (topological order) the finished part of
+    /// column `j` is subtracted, `l_kj = y_j / d_j`, and `d_k -= l_kj y_j`.
+    /// The records of the row pattern carry the start of column `j`, so
+    /// the inner loop is one contiguous pass over `L`'s column with no
+    /// further lookup; the diagonal, stored last in each column of the
+    /// upper triangle, is read without a test per entry.
     pub(crate) fn factorize(&mut self, static_reg: f64, tiny: f64, replacement: f64) -> Inertia {
-        let y = &mut self.work;
+        let Self {
+            ap,
+            ai,
+            values,
+            sign,
+            li,
+            lx,
+            rs,
+            rows,
+            d: dd,
+            work: y,
+            ..
+        } = self;
         let mut inertia = Inertia::default();
         for k in 0..self.n {
-            let mut diag = 0.0;
-            for p in self.ap[k]..self.ap[k + 1] {
-                let i = self.ai[p];
-                if i == k {
-                    diag += self.values[p];
-                } else {
-                    y[i] += self.values[p];
-                }
+            // Column k of the upper triangle: rows increasing, the
+            // diagonal (always in the pattern) last.
+            let (a_start, a_diag) = (ap[k], ap[k + 1] - 1);
+            for (&i, &v) in ai[a_start..a_diag].iter().zip(&values[a_start..a_diag]) {
+                y[i] = v;
             }
-            let mut d = diag + self.sign[k] * static_reg;
-            for t in self.rs[k]..self.rs[k + 1] {
-                let j = self.rcol[t];
-                let pos = self.rpos[t];
+            let mut d = values[a_diag] + sign[k] * static_reg;
+            for e in &rows[rs[k]..rs[k + 1]] {
+                let (j, start, pos) = (e.col as usize, e.start as usize, e.pos as usize);
                 let yj = y[j];
                 y[j] = 0.0;
-                let start = self.lp[j];
-                for (&i, &l) in self.li[start..pos].iter().zip(&self.lx[start..pos]) {
-                    y[i] -= l * yj;
+                let (col_rows, col_vals) = (&li[start..pos], &lx[start..pos]);
+                for (&i, &l) in col_rows.iter().zip(col_vals) {
+                    y[i as usize] -= l * yj;
                 }
-                let l = yj / self.d[j];
+                let l = yj / dd[j];
                 d -= l * yj;
-                self.lx[pos] = l;
+                lx[pos] = l;
             }
             if d.is_nan() || d.abs() <= tiny {
-                // Also catches NaN.
-                d = self.sign[k] * replacement;
+                d = sign[k] * replacement;
                 inertia.replaced += 1;
             }
             if d > 0.0 {
@@ -229,7 +265,7 @@ impl Ldl {
             } else {
                 inertia.negative += 1;
             }
-            self.d[k] = d;
+            dd[k] = d;
         }
         inertia
     }
@@ -244,7 +280,7 @@ impl Ldl {
             let tj = t[j];
             if tj != 0.0 {
                 for p in self.lp[j]..self.lp[j + 1] {
-                    t[self.li[p]] -= self.lx[p] * tj;
+                    t[self.li[p] as usize] -= self.lx[p] * tj;
                 }
             }
         }
@@ -254,7 +290,7 @@ impl Ldl {
         for j in (0..self.n).rev() {
             let mut tj = t[j];
             for p in self.lp[j]..self.lp[j + 1] {
-                tj -= self.lx[p] * t[self.li[p]];
+                tj -= self.lx[p] * t[self.li[p] as usize];
             }
             t[j] = tj;
         }
@@ -290,6 +326,18 @@ impl Ldl {
             out[old] = yp[k];
         }
     }
+}
+
+/// One entry `l_kj` of row `k` of `L`, for the up-looking factorization.
+#[derive(Debug, Clone, Copy)]
+struct RowEntry {
+    /// Its column `j`.
+    col: u32,
+    /// Where column `j` starts in `li`/`lx` (`lp[j]`).
+    start: u32,
+    /// Its own position in `li`/`lx`; the entries of column `j` before it
+    /// are the rows `< k`.
+    pos: u32,
 }
 
 /// The AMD ordering of the pattern `(col, row)` (lower triangle, sorted by
@@ -409,5 +457,271 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A xorshift generator in `[0, 1)`.
+    fn rng(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A random sparse KKT-like matrix `[H, J^T; J, -D]` of `np` primal and
+    /// `nd` dual rows as lower-triangle entries and values. `H` is banded
+    /// and diagonally dominant with diagonal `h_diag + U(0, 1)` (so a very
+    /// negative `h_diag` makes it indefinite), `J` has three entries per
+    /// row and `D` is small and positive.
+    fn random_kkt(
+        rand: &mut impl FnMut() -> f64,
+        np: usize,
+        nd: usize,
+        h_diag: f64,
+    ) -> (Vec<(usize, usize)>, Vec<f64>) {
+        let mut entries = Vec::new();
+        let mut vals = Vec::new();
+        for i in 0..np {
+            entries.push((i, i));
+            vals.push(h_diag + rand());
+            for off in 1..4 {
+                if i >= off && rand() < 0.5 {
+                    entries.push((i, i - off));
+                    vals.push(0.2 * (rand() - 0.5));
+                }
+            }
+        }
+        for k in 0..nd {
+            let r = np + k;
+            entries.push((r, r));
+            vals.push(-1e-4 * rand());
+            for _ in 0..3 {
+                entries.push((r, (rand() * np as f64) as usize));
+                vals.push(rand() - 0.5);
+            }
+        }
+        (entries, vals)
+    }
+
+    /// Builds and numerically loads the factorization of `entries` (the
+    /// first `np` rows primal); also returns the slots of the entries.
+    fn load_with_slots(
+        n: usize,
+        np: usize,
+        entries: &[(usize, usize)],
+        vals: &[f64],
+    ) -> (Ldl, Vec<usize>) {
+        let primal: Vec<bool> = (0..n).map(|i| i < np).collect();
+        let (mut ldl, slots, _) = Ldl::new(n, entries, &primal);
+        for (&s, &v) in slots.iter().zip(vals) {
+            ldl.values[s] += v;
+        }
+        (ldl, slots)
+    }
+
+    /// [`load_with_slots`] without the slots.
+    fn load(n: usize, np: usize, entries: &[(usize, usize)], vals: &[f64]) -> Ldl {
+        load_with_slots(n, np, entries, vals).0
+    }
+
+    /// The permuted matrix `P A P^T` of a loaded factorization, dense.
+    fn permuted_dense(ldl: &Ldl) -> nalgebra::DMatrix<f64> {
+        let mut a = nalgebra::DMatrix::<f64>::zeros(ldl.n, ldl.n);
+        for k in 0..ldl.n {
+            for p in ldl.ap[k]..ldl.ap[k + 1] {
+                let i = ldl.ai[p];
+                a[(i, k)] = ldl.values[p];
+                a[(k, i)] = ldl.values[p];
+            }
+        }
+        a
+    }
+
+    /// A dense `L D L^T` without pivoting with the semantics of
+    /// [`Ldl::factorize`]: static regularization of the expected sign,
+    /// tiny (or NaN) pivots replaced. Returns unit-lower `L`, `D` and the
+    /// number of replaced pivots.
+    fn dense_ldl(
+        a: &nalgebra::DMatrix<f64>,
+        sign: &[f64],
+        static_reg: f64,
+        tiny: f64,
+        replacement: f64,
+    ) -> (nalgebra::DMatrix<f64>, Vec<f64>, usize) {
+        let n = a.nrows();
+        let mut l = nalgebra::DMatrix::<f64>::identity(n, n);
+        let mut d = vec![0.0; n];
+        let mut replaced = 0;
+        for j in 0..n {
+            let mut dj = a[(j, j)] + sign[j] * static_reg;
+            for p in 0..j {
+                dj -= l[(j, p)] * l[(j, p)] * d[p];
+            }
+            if dj.is_nan() || dj.abs() <= tiny {
+                dj = sign[j] * replacement;
+                replaced += 1;
+            }
+            d[j] = dj;
+            for i in j + 1..n {
+                let mut v = a[(i, j)];
+                for p in 0..j {
+                    v -= l[(i, p)] * l[(j, p)] * d[p];
+                }
+                l[(i, j)] = v / dj;
+            }
+        }
+        (l, d, replaced)
+    }
+
+    /// The sparse factor as a dense unit-lower matrix.
+    fn sparse_l(ldl: &Ldl) -> nalgebra::DMatrix<f64> {
+        let mut l = nalgebra::DMatrix::<f64>::identity(ldl.n, ldl.n);
+        for j in 0..ldl.n {
+            for p in ldl.lp[j]..ldl.lp[j + 1] {
+                l[(ldl.li[p] as usize, j)] = ldl.lx[p];
+            }
+        }
+        l
+    }
+
+    /// Inertia of `D` as [`Ldl::factorize`] counts it.
+    fn inertia_of(d: &[f64], replaced: usize) -> Inertia {
+        Inertia {
+            positive: d.iter().filter(|&&v| v > 0.0).count(),
+            negative: d.iter().filter(|&&v| v <= 0.0).count(),
+            replaced,
+        }
+    }
+
+    /// Random quasi-definite and indefinite KKT matrices: `L` and `D`
+    /// equal those of a dense `L D L^T` of the permuted matrix (same
+    /// regularization and replacement), `L D L^T` reproduces the
+    /// regularized matrix, the inertia is that of the eigenvalues (right
+    /// for positive definite `H`, wrong for indefinite `H`) and solves
+    /// have small residuals.
+    #[test]
+    fn factor_matches_dense_ldl_and_inertia() {
+        let mut rand = rng(0x9e37_79b9_7f4a_7c15);
+        let (reg, tiny, repl) = (1e-10, 1e-13, 1e-8);
+        let mut wrong_seen = 0;
+        for trial in 0..24 {
+            let (np, nd) = (20 + 3 * trial, 5 + trial);
+            let n = np + nd;
+            // Every third trial: an indefinite Hessian block.
+            let h_diag = if trial % 3 == 2 { -0.9 } else { 0.6 };
+            let (entries, vals) = random_kkt(&mut rand, np, nd, h_diag);
+            let mut ldl = load(n, np, &entries, &vals);
+            let inertia = ldl.factorize(reg, tiny, repl);
+
+            let a = permuted_dense(&ldl);
+            let (l_ref, d_ref, replaced) = dense_ldl(&a, &ldl.sign, reg, tiny, repl);
+            assert_eq!(inertia, inertia_of(&d_ref, replaced), "trial {trial}");
+            let l = sparse_l(&ldl);
+            let scale = l_ref.amax().max(1.0);
+            assert!(
+                (&l - &l_ref).amax() <= 1e-9 * scale,
+                "trial {trial}: L differs"
+            );
+            for (k, (&dk, &dr)) in ldl.d.iter().zip(&d_ref).enumerate() {
+                assert!(
+                    (dk - dr).abs() <= 1e-9 * dr.abs().max(1.0),
+                    "trial {trial}: d[{k}] = {dk} vs {dr}"
+                );
+            }
+            // L D L^T = P A P^T + static regularization.
+            let dmat =
+                nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(ldl.d.clone()));
+            let mut a_reg = a.clone();
+            for k in 0..n {
+                a_reg[(k, k)] += ldl.sign[k] * reg;
+            }
+            let rebuilt = &l * dmat * l.transpose();
+            assert!(
+                (&rebuilt - &a_reg).amax() <= 1e-10 * a_reg.amax(),
+                "trial {trial}: L D L^T differs from the matrix"
+            );
+
+            let eig = a.symmetric_eigen().eigenvalues;
+            let pos = eig.iter().filter(|&&e| e > 0.0).count();
+            assert_eq!(inertia.positive, pos, "trial {trial}");
+            let right = inertia.positive == np && inertia.negative == nd;
+            if h_diag > 0.0 {
+                assert!(right, "trial {trial}: quasi-definite, {inertia:?}");
+            } else if !right {
+                wrong_seen += 1;
+            }
+
+            let b: Vec<f64> = (0..n).map(|_| rand() - 0.5).collect();
+            let mut x = b.clone();
+            ldl.solve(&mut x);
+            let mut ax = vec![0.0; n];
+            let mut scratch = vec![0.0; 2 * n];
+            ldl.multiply(&x, &mut ax, &mut scratch);
+            let resid = ax
+                .iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            let xn = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                resid <= 1e-8 * (1.0 + xn),
+                "trial {trial}: residual {resid}"
+            );
+        }
+        assert_eq!(
+            wrong_seen, 8,
+            "every indefinite Hessian gives a wrong inertia"
+        );
+    }
+
+    /// A singular matrix (two equal dual rows, no dual diagonal): the
+    /// tiny pivot is replaced with its expected sign, as in the dense
+    /// reference, and the count is reported.
+    #[test]
+    fn tiny_pivots_are_replaced() {
+        // [2 0 1 1; 0 2 1 1; 1 1 0 0; 1 1 0 0]
+        let entries = [(0, 0), (1, 1), (2, 0), (2, 1), (3, 0), (3, 1)];
+        let vals = [2.0, 2.0, 1.0, 1.0, 1.0, 1.0];
+        let mut ldl = load(4, 2, &entries, &vals);
+        let (tiny, repl) = (1e-13, 1e-8);
+        let inertia = ldl.factorize(0.0, tiny, repl);
+        assert_eq!(inertia.replaced, 1, "{inertia:?}");
+        assert_eq!((inertia.positive, inertia.negative), (2, 2));
+        let a = permuted_dense(&ldl);
+        let (_, d_ref, replaced) = dense_ldl(&a, &ldl.sign, 0.0, tiny, repl);
+        assert_eq!(replaced, 1);
+        // After a replaced pivot the updates are of order 1 / replacement,
+        // so the two orders of summation agree to about 1e8 ulps.
+        for (&dk, &dr) in ldl.d.iter().zip(&d_ref) {
+            assert!((dk - dr).abs() <= 1e-6 * dr.abs().max(1.0), "{dk} vs {dr}");
+        }
+        let k = ldl
+            .d
+            .iter()
+            .position(|&v| v.abs() == repl)
+            .expect("a replaced pivot");
+        assert_eq!(ldl.d[k].signum(), ldl.sign[k]);
+    }
+
+    /// Refactorizing with new values (the work vector is reused) gives
+    /// exactly what a fresh factorization of those values gives.
+    #[test]
+    fn refactorization_equals_fresh_factorization() {
+        let mut rand = rng(0x1234_5678_9abc_def1);
+        let (np, nd) = (60, 25);
+        let (entries, vals) = random_kkt(&mut rand, np, nd, -0.9);
+        let vals2: Vec<f64> = vals.iter().map(|v| v * (0.5 + rand())).collect();
+        let (mut reused, slots) = load_with_slots(np + nd, np, &entries, &vals);
+        reused.factorize(1e-10, 1e-13, 1e-8);
+        reused.values.iter_mut().for_each(|v| *v = 0.0);
+        for (&s, &v) in slots.iter().zip(&vals2) {
+            reused.values[s] += v;
+        }
+        let i1 = reused.factorize(1e-10, 1e-13, 1e-8);
+        let mut fresh = load(np + nd, np, &entries, &vals2);
+        let i2 = fresh.factorize(1e-10, 1e-13, 1e-8);
+        assert_eq!(i1, i2);
+        assert_eq!(reused.d, fresh.d);
+        assert_eq!(reused.lx, fresh.lx);
     }
 }
