@@ -26,8 +26,9 @@
 //! solve. The numeric factorization therefore stays up-looking and keeps
 //! the memory it streams small: one 12-byte record per entry of `L` in row
 //! order (column, start of that column, own position: [`RowEntry`]), row
-//! indices of `L` as `u32`, and the diagonal read from its fixed place
-//! (last) in each column of the upper triangle. The arithmetic and its
+//! indices of `L` and of the matrix as `u32`, and the diagonal read from
+//! its fixed place (last) in each column of the upper triangle (also in
+//! [`Ldl::multiply`], the refinement's product). The arithmetic and its
 //! order are those of the textbook up-looking algorithm, so the results
 //! are bitwise those of the earlier version of this file (which matters:
 //! the interior-point iterates of the scenes react to rounding changes).
@@ -50,7 +51,7 @@ pub(crate) struct Ldl {
     perm: Vec<usize>,
     /// Upper triangle of `P A P^T` by columns (rows `<=` column).
     ap: Vec<usize>,
-    ai: Vec<usize>,
+    ai: Vec<u32>,
     /// Values of the upper triangle, in the order of `ai`; the caller
     /// writes them through the slots returned by [`Ldl::new`].
     pub values: Vec<f64>,
@@ -109,12 +110,16 @@ impl Ldl {
         for k in 0..n {
             ap[k + 1] += ap[k];
         }
-        let ai: Vec<usize> = upper.iter().map(|&(_, row)| row).collect();
+        let index = |i: usize| u32::try_from(i).expect("the factor has fewer than 2^32 entries");
+        let ai: Vec<u32> = upper.iter().map(|&(_, row)| index(row)).collect();
         let slot_of = |r: usize, c: usize| -> usize {
             let (pr, pc) = (iperm[r], iperm[c]);
             let (col, row) = (pr.max(pc), pr.min(pc));
             let rows = &ai[ap[col]..ap[col + 1]];
-            ap[col] + rows.binary_search(&row).expect("entry is in the pattern")
+            ap[col]
+                + rows
+                    .binary_search(&index(row))
+                    .expect("entry is in the pattern")
         };
         let slots = entries.iter().map(|&(r, c)| slot_of(r, c)).collect();
         let diag_slots = (0..n).map(|i| slot_of(i, i)).collect();
@@ -127,7 +132,7 @@ impl Ldl {
         for k in 0..n {
             flag[k] = k;
             for &row in &ai[ap[k]..ap[k + 1]] {
-                let mut i = row;
+                let mut i = row as usize;
                 while i < k && flag[i] != k {
                     if parent[i] == NONE {
                         parent[i] = k;
@@ -143,7 +148,6 @@ impl Ldl {
             lp[k + 1] = lp[k] + count[k];
         }
         let nnz = lp[n];
-        let index = |i: usize| u32::try_from(i).expect("the factor has fewer than 2^32 entries");
         let mut li = vec![0u32; nnz];
         let mut rs = vec![0; n + 1];
         let mut rows = Vec::with_capacity(nnz);
@@ -155,7 +159,7 @@ impl Ldl {
             flag[k] = k;
             let mut top = n;
             for &row in &ai[ap[k]..ap[k + 1]] {
-                let mut i = row;
+                let mut i = row as usize;
                 let mut len = 0;
                 while i < k && flag[i] != k {
                     path[len] = i;
@@ -241,7 +245,7 @@ impl Ldl {
             // diagonal (always in the pattern) last.
             let (a_start, a_diag) = (ap[k], ap[k + 1] - 1);
             for (&i, &v) in ai[a_start..a_diag].iter().zip(&values[a_start..a_diag]) {
-                y[i] = v;
+                y[i as usize] = v;
             }
             let mut d = values[a_diag] + sign[k] * static_reg;
             for e in &rows[rs[k]..rs[k + 1]] {
@@ -311,15 +315,14 @@ impl Ldl {
         for k in 0..self.n {
             let xk = xp[k];
             let mut acc = 0.0;
-            for p in self.ap[k]..self.ap[k + 1] {
-                let (i, v) = (self.ai[p], self.values[p]);
-                if i == k {
-                    acc += v * xk;
-                } else {
-                    yp[i] += v * xk;
-                    acc += v * xp[i];
-                }
+            // Off-diagonal entries first, the diagonal (stored last) after.
+            let (start, diag) = (self.ap[k], self.ap[k + 1] - 1);
+            for (&i, &v) in self.ai[start..diag].iter().zip(&self.values[start..diag]) {
+                let i = i as usize;
+                yp[i] += v * xk;
+                acc += v * xp[i];
             }
+            acc += self.values[diag] * xk;
             yp[k] += acc;
         }
         for (k, &old) in self.perm.iter().enumerate() {
@@ -530,7 +533,7 @@ mod tests {
         let mut a = nalgebra::DMatrix::<f64>::zeros(ldl.n, ldl.n);
         for k in 0..ldl.n {
             for p in ldl.ap[k]..ldl.ap[k + 1] {
-                let i = ldl.ai[p];
+                let i = ldl.ai[p] as usize;
                 a[(i, k)] = ldl.values[p];
                 a[(k, i)] = ldl.values[p];
             }
