@@ -80,11 +80,18 @@ fn dual_arm_bilevel_is_solved_safely() {
     check_safe(&run(&scene, &options), &scene);
 }
 
+/// The book goes down between the bookends with the single-level MOTT
+/// conditions too (11 solves: the continuation stage and 10 rounds).
+#[test]
+fn bookshelf_is_solved_safely() {
+    let scene = load_scene("bookshelf").unwrap();
+    check_safe(&run(&scene, &SolveOptions::default()), &scene);
+}
+
 /// The book goes down between the bookends (2 cm each side, about the sum
-/// of the two bodies' smoothing insets). Solved by the bi-level method
-/// since the sub-knot margins are the local insets and a failed hard
-/// repair round is retried elastically; the single-level `mott` still
-/// ends touching (docs/trajectory.md, known failures).
+/// of the two bodies' smoothing insets). Solved since the sub-knot margins
+/// are the local insets and a failed hard repair round is retried
+/// elastically (13 solves).
 #[test]
 fn bookshelf_bilevel_is_solved_safely() {
     let scene = load_scene("bookshelf").unwrap();

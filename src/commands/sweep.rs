@@ -525,7 +525,12 @@ mod tests {
             assert_eq!(clear(&loaded), clear(&scene), "{family}");
             for (a, b) in loaded.bodies.iter().zip(&scene.bodies) {
                 assert_eq!(a.name, b.name);
-                assert_eq!(a.polytope.vertices(), b.polytope.vertices(), "{family}: {}", a.name);
+                assert_eq!(
+                    a.polytope.vertices(),
+                    b.polytope.vertices(),
+                    "{family}: {}",
+                    a.name
+                );
             }
         }
     }

@@ -41,7 +41,10 @@
 //! clearance at and between the knots. If a hard repair round fails to
 //! solve, it is solved once more with elastic offsets from the last
 //! solved trajectory (the rounds after it are hard again); if that fails
-//! too, the last round that solved is returned with its verification.
+//! too, the last round that solved is returned with its verification. If
+//! the first solve with the scene's bodies fails from the continuation's
+//! trajectory, it is solved once more from the user's start (the initial
+//! guess or the straight line).
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -77,7 +80,7 @@ impl Default for SafeSettings {
             target: 1e-4,
             step: 5e-4,
             initial_margin: 1e-3,
-            max_rounds: 10,
+            max_rounds: 15,
         }
     }
 }
@@ -499,10 +502,26 @@ pub fn solve(
             &mut convergence,
         )?;
         iterations += result.details().iterations;
-        let result = match (&best, options.elastic) {
-            (Some(last), Some(_)) if options.safe && !result.is_success() => {
-                // A hard repair round failed: the same round again with
-                // elastic offsets, from the last solved trajectory.
+        // A failed solve gets one more try from another start:
+        // - a hard repair round: elastic, from the last solved trajectory;
+        // - the first solve with the scene's bodies, started from the
+        //   continuation's trajectory: from the user's start (the initial
+        //   guess or the straight line), as without continuation.
+        let retry_from: Option<Option<&[Vec<f64>]>> = if result.is_success() {
+            None
+        } else {
+            match &best {
+                Some(last) if options.safe && options.elastic.is_some() => {
+                    Some(Some(&last.trajectory))
+                }
+                None if !stages.is_empty() && round == stages.len() => {
+                    Some(options.initial_guess.as_deref())
+                }
+                _ => None,
+            }
+        };
+        let result = match retry_from {
+            Some(start) => {
                 tp = TrajectoryProgram::build(
                     scene,
                     &model,
@@ -511,7 +530,7 @@ pub fn solve(
                         method: options.method,
                         margins: &margins,
                         elastic: options.elastic,
-                        guess: Some(&last.trajectory),
+                        guess: start,
                         subknots: &subknots,
                     },
                 )?;
@@ -529,7 +548,7 @@ pub fn solve(
                 iterations += retry.details().iterations;
                 retry
             }
-            _ => result,
+            None => result,
         };
         if !result.is_success() {
             last_failure = Some(result);
