@@ -520,7 +520,7 @@ pub fn solve(
                 _ => None,
             }
         };
-        let result = match retry_from {
+        let (round, result) = match retry_from {
             Some(start) => {
                 tp = TrajectoryProgram::build(
                     scene,
@@ -546,9 +546,9 @@ pub fn solve(
                     &mut convergence,
                 )?;
                 iterations += retry.details().iterations;
-                retry
+                (round, retry)
             }
-            None => result,
+            None => (round, result),
         };
         if !result.is_success() {
             last_failure = Some(result);
