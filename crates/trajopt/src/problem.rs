@@ -568,9 +568,12 @@ pub(crate) struct PairBox {
 /// `bound_push`, 1e-2), which moved `a_z` to 0.99 and left the MOTT
 /// equations of a consistent start violated by 1e-2 (measured on the
 /// bookshelf scene, both backends). Measured iterations of the default
-/// `mott` solve (freebody / drone / dual_arm): bound 1.0: 1643 on
-/// dual_arm and an iteration limit on bookshelf's first round; 1.05:
-/// 138 / 988 / 1669; 1.2: 95 / 383 / 1446; 1.5: 120 / 793 / 2495.
+/// `mott` solve (freebody / drone / dual_arm) when it was chosen, before
+/// the closed-form derivatives: bound 1.0: 1643 on dual_arm and an
+/// iteration limit on bookshelf's first round; 1.05: 138 / 988 / 1669;
+/// 1.2: 95 / 383 / 1446; 1.5: 120 / 793 / 2495. These counts move with
+/// rounding-level changes (docs/benchmarks.md), so the choice is not
+/// sharp; 1 is the value that fails.
 const A_MAX: f64 = 1.2;
 
 /// The largest `l = |grad g|` the bounds allow (the normalized `g` of the
