@@ -275,13 +275,17 @@ impl SmoothPolytope {
         Ok(sp)
     }
 
-    /// `|| t(x) ||_N`, its gradient and Hessian (the core of `g`).
+    /// The facet slacks `t_k(x)` at `x` (in `buf` when there are at most
+    /// [`SLACK_STACK`] facets) and `f = || t(x) ||_N`, summed as
+    /// `m (sum_k (t_k / m)^N)^(1/N)` with `m = max_k |t_k|` so that high
+    /// exponents do not overflow; `f = 0` when every `t_k` is 0.
     #[inline]
-    fn norm_eval(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
-        const STACK: usize = 64;
-        let mut buf = [0.0f64; STACK];
-        let cached = self.coef.len() <= STACK;
-        let n = self.exponent;
+    fn slacks<'a>(
+        &'a self,
+        x: &'a Vector3<f64>,
+        buf: &'a mut [f64; SLACK_STACK],
+    ) -> (Slacks<'a>, f64) {
+        let cached = self.coef.len() <= SLACK_STACK;
         let mut m = 0.0f64;
         for (k, (c, d)) in self.coef.iter().zip(&self.cst).enumerate() {
             let t = c.dot(x) + d;
@@ -290,22 +294,33 @@ impl SmoothPolytope {
             }
             m = m.max(t.abs());
         }
+        let slacks = Slacks {
+            poly: self,
+            x,
+            buf,
+            cached,
+        };
         if m == 0.0 {
+            return (slacks, 0.0);
+        }
+        let inv_m = 1.0 / m;
+        let mut sum = 0.0;
+        for k in 0..self.coef.len() {
+            sum += (slacks.get(k) * inv_m).powi(self.exponent);
+        }
+        (slacks, m * sum.powf(1.0 / self.exponent as f64))
+    }
+
+    /// `|| t(x) ||_N`, its gradient and Hessian (the core of `g`).
+    #[inline]
+    fn norm_eval(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        let n = self.exponent;
+        let mut buf = [0.0; SLACK_STACK];
+        let (slacks, f) = self.slacks(x, &mut buf);
+        if f == 0.0 {
             return (0.0, Vector3::zeros(), Matrix3::zeros());
         }
-        let t_of = |k: usize| {
-            if cached {
-                buf[k]
-            } else {
-                self.coef[k].dot(x) + self.cst[k]
-            }
-        };
-        let inv_m = 1.0 / m;
-        let mut s = 0.0;
-        for k in 0..self.coef.len() {
-            s += (t_of(k) * inv_m).powi(n);
-        }
-        let f = m * s.powf(1.0 / n as f64);
+        let t_of = |k: usize| slacks.get(k);
         let inv_f = 1.0 / f;
         let mut grad = Vector3::zeros();
         let mut hess = Matrix3::zeros();
@@ -340,34 +355,13 @@ impl SmoothPolytope {
         x: &Vector3<f64>,
         v: &Vector3<f64>,
     ) -> (f64, Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        const STACK: usize = 64;
-        let mut buf = [0.0f64; STACK];
-        let cached = self.coef.len() <= STACK;
         let n = self.exponent;
-        let mut m = 0.0f64;
-        for (k, (c, d)) in self.coef.iter().zip(&self.cst).enumerate() {
-            let t = c.dot(x) + d;
-            if cached {
-                buf[k] = t;
-            }
-            m = m.max(t.abs());
-        }
-        if m == 0.0 {
+        let mut buf = [0.0; SLACK_STACK];
+        let (slacks, f) = self.slacks(x, &mut buf);
+        if f == 0.0 {
             return (0.0, Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros());
         }
-        let t_of = |k: usize| {
-            if cached {
-                buf[k]
-            } else {
-                self.coef[k].dot(x) + self.cst[k]
-            }
-        };
-        let inv_m = 1.0 / m;
-        let mut sum = 0.0;
-        for k in 0..self.coef.len() {
-            sum += (t_of(k) * inv_m).powi(n);
-        }
-        let f = m * sum.powf(1.0 / n as f64);
+        let t_of = |k: usize| slacks.get(k);
         let inv_f = 1.0 / f;
         let mut grad = Vector3::zeros();
         // upper triangles of S and W(v)
@@ -527,6 +521,32 @@ impl SmoothPolytope {
     /// polytope to the smoothed set.
     pub fn inset(&self) -> Result<f64> {
         Ok(self.vertex_insets()?.into_iter().fold(0.0, f64::max))
+    }
+}
+
+/// Facets whose slacks [`Slacks`] keeps on the stack; beyond, they are
+/// recomputed when read.
+const SLACK_STACK: usize = 64;
+
+/// The facet slacks `t_k = c_k . x + d_k` of a smoothed polytope at one
+/// point ([`SmoothPolytope::slacks`]).
+struct Slacks<'a> {
+    poly: &'a SmoothPolytope,
+    x: &'a Vector3<f64>,
+    /// The caller's stack buffer, filled when `cached`.
+    buf: &'a [f64; SLACK_STACK],
+    cached: bool,
+}
+
+impl Slacks<'_> {
+    /// `t_k`.
+    #[inline]
+    fn get(&self, k: usize) -> f64 {
+        if self.cached {
+            self.buf[k]
+        } else {
+            self.poly.coef[k].dot(self.x) + self.poly.cst[k]
+        }
     }
 }
 
