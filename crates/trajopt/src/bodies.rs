@@ -25,8 +25,8 @@
 //! path, `field_contraction_ad`) and finite differences.
 
 use mott_geometry::{
-    GenericShape, MottSolution, MottSolver, Polytope, Pose, SmoothConvex, SmoothPolytope,
-    polytope_distance,
+    GenericShape, MottSolution, MottSolver, Polytope, Pose, SignedDistance, SmoothConvex,
+    SmoothPolytope, polytope_distance,
 };
 use mott_kinematics::LinkId;
 use nalgebra::{Matrix3, Vector3};
@@ -215,12 +215,28 @@ pub fn mott_query(
     pb: &Pose,
     warm: Option<&MottSolution>,
 ) -> mott_geometry::Result<MottSolution> {
-    let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
     if warm.is_some() {
+        let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
         return solver.solve(sa, pa, sb, pb, warm);
     }
-    match polytope_distance(a.polytope(), pa, b.polytope(), pb) {
-        Ok(d) if d.normal.iter().all(|v| v.is_finite()) && d.normal.norm() > 0.0 => {
+    let exact = polytope_distance(a.polytope(), pa, b.polytope(), pb).ok();
+    cold_mott_query(solver, a, pa, b, pb, exact.as_ref())
+}
+
+/// The cold [`mott_query`], for a caller that has the exact distance of
+/// the two polytopes at these poses already: started from its witness
+/// normal, or from the centre line without one.
+pub fn cold_mott_query(
+    solver: &MottSolver,
+    a: &CollisionBody,
+    pa: &Pose,
+    b: &CollisionBody,
+    pb: &Pose,
+    exact: Option<&SignedDistance>,
+) -> mott_geometry::Result<MottSolution> {
+    let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
+    match exact {
+        Some(d) if d.normal.iter().all(|v| v.is_finite()) && d.normal.norm() > 0.0 => {
             solver.solve_from_direction(sa, pa, sb, pb, &d.normal)
         }
         _ => solver.solve(sa, pa, sb, pb, None),

@@ -318,11 +318,7 @@ impl TrajectoryProgram {
         }
         let mut between = Vec::new();
         for sk in subknots {
-            let qs: Vec<f64> = guess[sk.segment]
-                .iter()
-                .zip(&guess[sk.segment + 1])
-                .map(|(a, b)| a + sk.s * (b - a))
-                .collect();
+            let qs = crate::scene::interpolate(&guess[sk.segment], &guess[sk.segment + 1], sk.s);
             let site = Site::Between(sk.segment, sk.s);
             between.push(ctx.add(&mut prog, &q, site, &[sk.pair], &[sk.margin], &qs)?);
         }

@@ -764,21 +764,18 @@ fn local_inset(
     else {
         return 0.0;
     };
-    let q: Vec<f64> = q0.iter().zip(q1).map(|(x, y)| x + s * (y - x)).collect();
-    let Ok(poses) = scene.body_poses(&q) else {
+    let Ok(poses) = scene.body_poses(&crate::scene::interpolate(q0, q1, s)) else {
+        return 0.0;
+    };
+    let (ba, bb) = (&bodies[a], &bodies[b]);
+    let Ok(exact) =
+        mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b])
+    else {
         return 0.0;
     };
     let solver = mott_geometry::MottSolver::default();
-    let phi =
-        crate::bodies::mott_query(&solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None);
-    let exact = mott_geometry::polytope_distance(
-        &scene.bodies[a].polytope,
-        &poses[a],
-        &scene.bodies[b].polytope,
-        &poses[b],
-    );
-    match (phi, exact) {
-        (Ok(phi), Ok(d)) if (phi.phi - d.phi).is_finite() => (phi.phi - d.phi).max(0.0),
+    match crate::bodies::cold_mott_query(&solver, ba, &poses[a], bb, &poses[b], Some(&exact)) {
+        Ok(m) if (m.phi - exact.phi).is_finite() => (m.phi - exact.phi).max(0.0),
         _ => 0.0,
     }
 }

@@ -160,6 +160,14 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
             let mut min = d.min(v.clearance[p][t + 1]);
             let mut argmin = if d <= v.clearance[p][t + 1] { 0.0 } else { 1.0 };
             let mut certified = false;
+            // The exact distance at fraction `s` of the segment.
+            let mut dist_at = |s: f64| -> Result<f64, TrajoptError> {
+                for (k, qk) in q.iter_mut().enumerate() {
+                    *qk = q0[k] + s * (q1[k] - q0[k]);
+                }
+                let ps = scene.body_poses(&q)?;
+                dist(a, b, &ps[a], &ps[b])
+            };
             for _ in 0..MAX_ADVANCEMENT_STEPS {
                 if d <= CONTACT_TOLERANCE {
                     break;
@@ -173,11 +181,7 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
                     certified = v.clearance[p][t + 1] > CONTACT_TOLERANCE;
                     break;
                 }
-                for (k, qk) in q.iter_mut().enumerate() {
-                    *qk = q0[k] + s * (q1[k] - q0[k]);
-                }
-                let ps = scene.body_poses(&q)?;
-                d = dist(a, b, &ps[a], &ps[b])?;
+                d = dist_at(s)?;
                 if d < min {
                     min = d;
                     argmin = s;
@@ -192,11 +196,7 @@ pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, Tr
                 // step only).
                 for i in 1..UNCERTIFIED_SAMPLES {
                     let si = i as f64 / UNCERTIFIED_SAMPLES as f64;
-                    for (k, qk) in q.iter_mut().enumerate() {
-                        *qk = q0[k] + si * (q1[k] - q0[k]);
-                    }
-                    let ps = scene.body_poses(&q)?;
-                    let di = dist(a, b, &ps[a], &ps[b])?;
+                    let di = dist_at(si)?;
                     if di < min {
                         min = di;
                         argmin = si;

@@ -222,6 +222,12 @@ impl std::fmt::Debug for Scene {
     }
 }
 
+/// The configuration at fraction `s` of the straight line from `q0` to
+/// `q1` (joint space, `q0 + s (q1 - q0)`; angles are not wrapped).
+pub fn interpolate(q0: &[f64], q1: &[f64], s: f64) -> Vec<f64> {
+    q0.iter().zip(q1).map(|(a, b)| a + s * (b - a)).collect()
+}
+
 impl Scene {
     /// The model's variable names: `book.x` .. `book.yaw`, URDF joint names
     /// (with the robot's prefix).
@@ -358,14 +364,7 @@ impl Scene {
     pub fn straight_line(&self) -> Vec<Vec<f64>> {
         let last = self.knots.saturating_sub(1).max(1) as f64;
         (0..self.knots)
-            .map(|t| {
-                let s = t as f64 / last;
-                self.start
-                    .iter()
-                    .zip(&self.goal)
-                    .map(|(a, b)| a + s * (b - a))
-                    .collect()
-            })
+            .map(|t| interpolate(&self.start, &self.goal, t as f64 / last))
             .collect()
     }
 
