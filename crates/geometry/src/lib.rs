@@ -46,6 +46,7 @@ pub mod convex;
 pub mod distance;
 pub mod ellipsoid;
 pub mod error;
+pub mod icosphere;
 pub mod lp;
 pub mod min_scaling;
 pub mod mott;

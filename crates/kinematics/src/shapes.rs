@@ -18,6 +18,7 @@
 //!   circumscribes the circle (vertices at radius `r / cos(pi/16)`).
 //! - capsule: the sphere's points, shifted by `+-l/2` along z.
 
+use mott_geometry::icosphere::icosphere;
 use mott_geometry::{GeometryError, Polytope};
 use nalgebra::{Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -151,70 +152,10 @@ impl Shape {
     }
 }
 
-/// The once-subdivided icosahedron on the unit sphere: 42 vertices and the
-/// 80 triangles.
-fn icosphere() -> (Vec<Vector3<f64>>, Vec<[usize; 3]>) {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<Vector3<f64>> = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|p| Vector3::new(p[0], p[1], p[2]).normalize())
-    .collect();
-    let faces: [[usize; 3]; 20] = [
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    let mut mid = std::collections::HashMap::new();
-    let mut midpoint = |a: usize, b: usize, v: &mut Vec<Vector3<f64>>| -> usize {
-        let key = (a.min(b), a.max(b));
-        *mid.entry(key).or_insert_with(|| {
-            v.push(((v[a] + v[b]) * 0.5).normalize());
-            v.len() - 1
-        })
-    };
-    let mut tris = Vec::with_capacity(80);
-    for [a, b, c] in faces {
-        let ab = midpoint(a, b, &mut v);
-        let bc = midpoint(b, c, &mut v);
-        let ca = midpoint(c, a, &mut v);
-        tris.extend_from_slice(&[[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-    }
-    (v, tris)
-}
-
-/// Points whose hull contains the ball of radius `r` about the origin.
+/// Points whose hull contains the ball of radius `r` about the origin: the
+/// once-subdivided icosahedron (42 points), scaled out.
 fn outer_sphere_points(r: f64) -> Vec<Point3<f64>> {
-    let (v, tris) = icosphere();
+    let (v, tris) = icosphere(1);
     let d_min = tris
         .iter()
         .map(|&[a, b, c]| {
@@ -299,7 +240,7 @@ mod tests {
 
     #[test]
     fn sphere_points_contain_the_ball() {
-        let (v, tris) = icosphere();
+        let (v, tris) = icosphere(1);
         assert_eq!(v.len(), 42);
         assert_eq!(tris.len(), 80);
         let pts = outer_sphere_points(0.5);

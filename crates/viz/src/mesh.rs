@@ -11,7 +11,6 @@ use crate::error::{Result, VizError};
 use crate::scene::Body;
 use mott_geometry::{Polytope, SmoothConvex, SmoothPolytope, Smoothing};
 use nalgebra::{Point3, Vector3};
-use std::collections::HashMap;
 
 /// A triangle mesh in a body frame.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -22,69 +21,13 @@ pub struct Mesh {
     pub triangles: Vec<[usize; 3]>,
 }
 
-/// The unit icosahedron subdivided `level` times, projected on the sphere.
+/// The unit icosahedron subdivided `level` times, projected on the sphere
+/// ([`mott_geometry::icosphere::icosphere`]) as a [`Mesh`].
 pub fn icosphere(level: u32) -> Mesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<Vector3<f64>> = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|p| Vector3::from(*p).normalize())
-    .collect();
-    let mut tris: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..level {
-        let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut next = Vec::with_capacity(tris.len() * 4);
-        let mut midpoint = |a: usize, b: usize, v: &mut Vec<Vector3<f64>>| {
-            let key = (a.min(b), a.max(b));
-            *mid.entry(key).or_insert_with(|| {
-                v.push(((v[a] + v[b]) / 2.0).normalize());
-                v.len() - 1
-            })
-        };
-        for [a, b, c] in tris {
-            let ab = midpoint(a, b, &mut v);
-            let bc = midpoint(b, c, &mut v);
-            let ca = midpoint(c, a, &mut v);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
+    let (v, triangles) = mott_geometry::icosphere::icosphere(level);
     Mesh {
         vertices: v.iter().map(|p| [p.x, p.y, p.z]).collect(),
-        triangles: tris,
+        triangles,
     }
 }
 
