@@ -85,6 +85,44 @@ fn body(
     }
 }
 
+/// The test bodies: a free box, a block on link `l3`, a small cube on the
+/// tip (with `tip`) and a static post, in that order.
+fn bodies(m: &Model, s: Smoothing, tip: bool) -> Arc<Vec<CollisionBody>> {
+    let mut v = vec![
+        body(m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
+        body(
+            m,
+            "arm",
+            "l3",
+            [0.05, 0.08, 0.12],
+            [0.02, -0.01, 0.05],
+            2,
+            s,
+        ),
+    ];
+    if tip {
+        v.push(body(
+            m,
+            "tip",
+            "tip",
+            [0.04, 0.04, 0.04],
+            [0.01, 0.0, 0.0],
+            4,
+            s,
+        ));
+    }
+    v.push(body(
+        m,
+        "post",
+        "post",
+        [0.1, 0.1, 0.5],
+        [0.0, 0.0, 0.5],
+        3,
+        s,
+    ));
+    Arc::new(v)
+}
+
 fn point(model: &Model, ev: &KnotMott, form: MottForm, seed: u64) -> Vec<f64> {
     // A deterministic pseudo-random point: q anywhere, u near the surfaces,
     // a not unit, l positive.
@@ -117,44 +155,7 @@ fn point(model: &Model, ev: &KnotMott, form: MottForm, seed: u64) -> Vec<f64> {
 
 fn check(form: MottForm, smoothing: Smoothing) {
     let m = Arc::new(model());
-    let bodies = Arc::new(vec![
-        body(
-            &m,
-            "box",
-            "box",
-            [0.1, 0.06, 0.04],
-            [0.0, 0.0, 0.0],
-            3,
-            smoothing,
-        ),
-        body(
-            &m,
-            "arm",
-            "l3",
-            [0.05, 0.08, 0.12],
-            [0.02, -0.01, 0.05],
-            2,
-            smoothing,
-        ),
-        body(
-            &m,
-            "tip",
-            "tip",
-            [0.04, 0.04, 0.04],
-            [0.01, 0.0, 0.0],
-            4,
-            smoothing,
-        ),
-        body(
-            &m,
-            "post",
-            "post",
-            [0.1, 0.1, 0.5],
-            [0.0, 0.0, 0.5],
-            3,
-            smoothing,
-        ),
-    ]);
+    let bodies = bodies(&m, smoothing, true);
     let pairs = [(0, 1), (1, 2), (0, 3), (2, 3), (3, 1)];
     let ev = KnotMott::new(m.clone(), bodies, &pairs, form);
     assert_eq!(ev.num_outputs(), pairs.len() * form.rows());
@@ -210,20 +211,7 @@ fn dcol_derivatives() {
     use mott_trajopt::KnotDcol;
     let m = Arc::new(model());
     let s = Smoothing::Paper;
-    let bodies = Arc::new(vec![
-        body(&m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
-        body(
-            &m,
-            "arm",
-            "l3",
-            [0.05, 0.08, 0.12],
-            [0.02, -0.01, 0.05],
-            2,
-            s,
-        ),
-        body(&m, "tip", "tip", [0.04, 0.04, 0.04], [0.01, 0.0, 0.0], 4, s),
-        body(&m, "post", "post", [0.1, 0.1, 0.5], [0.0, 0.0, 0.5], 3, s),
-    ]);
+    let bodies = bodies(&m, s, true);
     let pairs = [(0, 1), (1, 2), (0, 3), (2, 3), (3, 1)];
     let ev = KnotDcol::new(m.clone(), bodies, &pairs);
     for seed in 0..4 {
@@ -257,19 +245,7 @@ fn reduced_mott_derivatives() {
     use mott_trajopt::KnotMottReduced;
     let m = Arc::new(model());
     let s = Smoothing::OneSided;
-    let bodies = Arc::new(vec![
-        body(&m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
-        body(
-            &m,
-            "arm",
-            "l3",
-            [0.05, 0.08, 0.12],
-            [0.02, -0.01, 0.05],
-            2,
-            s,
-        ),
-        body(&m, "post", "post", [0.1, 0.1, 0.5], [0.0, 0.0, 0.5], 3, s),
-    ]);
+    let bodies = bodies(&m, s, false);
     let pairs = [(0, 1), (0, 2), (2, 1)];
     let ev = KnotMottReduced::new(m.clone(), bodies, &pairs, true);
     let nq = m.num_variables();
@@ -308,19 +284,7 @@ fn interpolated_derivatives() {
     use mott_trajopt::{KnotDcol, KnotMottReduced};
     let m = Arc::new(model());
     let s = Smoothing::Paper;
-    let bodies = Arc::new(vec![
-        body(&m, "box", "box", [0.1, 0.06, 0.04], [0.0, 0.0, 0.0], 3, s),
-        body(
-            &m,
-            "arm",
-            "l3",
-            [0.05, 0.08, 0.12],
-            [0.02, -0.01, 0.05],
-            2,
-            s,
-        ),
-        body(&m, "post", "post", [0.1, 0.1, 0.5], [0.0, 0.0, 0.5], 3, s),
-    ]);
+    let bodies = bodies(&m, s, false);
     let pairs = [(0, 1), (0, 2), (2, 1)];
     let nq = m.num_variables();
     let q0 = vec![0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
