@@ -22,7 +22,8 @@
 //! - [`program`]: the MOTT equations as `mott-program` constraints; the Ipopt query.
 //! - [`reference`](mod@reference): a slow but certain distance of two smooth bodies.
 //! - [`barrier`]: certain support points and projections on one body.
-//! - [`min_scaling`], [`small_lp`], [`lp`]: the DCOL-style baseline and its LPs.
+//! - [`min_scaling`], [`small_lp`], [`lp`]: the DCOL-style baseline and its LPs;
+//!   [`central_scaling`]: its smooth form (the LP's central point, implicit derivatives).
 //! - [`scene`], [`static_run`]: the static scene file and its runner.
 //!
 //! ```
@@ -42,6 +43,7 @@
 #![forbid(unsafe_code)]
 
 pub mod barrier;
+pub mod central_scaling;
 pub mod convex;
 pub mod distance;
 pub mod ellipsoid;
