@@ -38,7 +38,8 @@
 //! ([`crate::small_lp`]); Newton's method on `f` starts from its vertex
 //! with `alpha` raised by `m mu` (strictly inside) and is damped
 //! (feasibility and Armijo backtracking) until the self-concordant Newton
-//! decrement `lambda^2 / mu` is below `1e-24`.
+//! decrement `lambda^2 / mu` is below `1e-14`, then takes one more full
+//! step (the decrement after it is at rounding level).
 //!
 //! **Derivatives.** The parameters are `theta = (r_1, r_2, r_3, p)` of each
 //! body (the columns of `R` and the world centre; 24 for the pair), so that
@@ -218,7 +219,13 @@ pub fn central_scaling(
         if !(dec.is_finite()) {
             break;
         }
-        if dec / mu < 1e-24 {
+        if dec / mu < 1e-14 {
+            // Quadratic convergence: after this full step the decrement
+            // is at rounding level (its square).
+            let zt = z + dz;
+            if inside(&zt) {
+                z = zt;
+            }
             converged = true;
             break;
         }

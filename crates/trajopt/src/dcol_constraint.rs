@@ -49,9 +49,11 @@ use nalgebra::{DMatrix, Matrix3xX, Point3, Vector3, Vector4};
 use std::sync::{Arc, Mutex};
 
 /// The barrier parameter of the minimum-scaling central point (see the
-/// module docs). Chosen by measurement (docs/trajectory.md): small enough
-/// that the lower bound is within `m mu` of the LP value, large enough that
-/// the curvature at parallel faces stays moderate.
+/// module docs). Chosen by measurement (docs/trajectory.md): with 1e-2 to
+/// 3e-4 freebody, drone and dual_arm solve; 1e-2 is the fastest on the
+/// drone but its lower bound is 12 % of the scaling below the LP for two
+/// boxes (16 mm of clearance on freebody), at 1e-4 the drone fails again
+/// (the kinks come back); 1e-3 keeps the bound within 1.2 %.
 pub const DCOL_MU: f64 = 1e-3;
 
 #[derive(Debug, Clone)]
@@ -68,8 +70,6 @@ struct Scratch {
     q: Vec<f64>,
     fresh: bool,
     sol: Vec<Option<CentralScaling>>,
-    /// The last central point of each pair (a warm start).
-    warm: Vec<Option<Vector4<f64>>>,
     jac3: Matrix3xX<f64>,
     jt: DMatrix<f64>,
     hess_n: DMatrix<f64>,
@@ -150,26 +150,39 @@ impl KnotDcol {
             q: vec![f64::NAN; nq],
             fresh: false,
             sol: vec![None; pairs.len()],
-            warm: vec![None; pairs.len()],
             jac3: Matrix3xX::zeros(nq),
             jt: DMatrix::zeros(24, nq),
             hess_n: DMatrix::zeros(nq, nq),
         };
-        let mu = std::env::var("MOTT_DCOL_MU")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(DCOL_MU);
         Self {
             model,
             bodies,
             nq,
-            mu,
+            mu: DCOL_MU,
             elastic,
             pairs: layouts,
             jac_pattern,
             hess_pattern: hess_entries,
             scratch: Mutex::new(scratch),
         }
+    }
+
+    /// The same evaluator with barrier parameter `mu` instead of
+    /// [`DCOL_MU`] (for measurements and tests).
+    pub fn with_mu(mut self, mu: f64) -> Result<Self, EvalError> {
+        if !(mu > 0.0 && mu.is_finite()) {
+            return Err(EvalError::new(format!(
+                "minimum scaling: the barrier parameter must be positive and finite, got {mu}"
+            )));
+        }
+        self.mu = mu;
+        self.lock().fresh = false;
+        Ok(self)
+    }
+
+    /// The barrier parameter of the central point.
+    pub fn mu(&self) -> f64 {
+        self.mu
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Scratch> {
@@ -186,8 +199,7 @@ impl KnotDcol {
             .update(&mut s.ws, q)
             .map_err(|e| EvalError::new(e.to_string()))?;
         for (p, layout) in self.pairs.iter().enumerate() {
-            let sol = self.query(s, layout, s.warm[p].as_ref(), false)?;
-            s.warm[p] = Some(sol.z);
+            let sol = self.query(s, layout, None, false)?;
             s.sol[p] = Some(sol);
         }
         s.q.copy_from_slice(q);
@@ -213,7 +225,8 @@ impl KnotDcol {
                 centre: t.rotation * poly.interior_point().coords + t.translation,
             }
         };
-        central_scaling(&body(layout.a), &body(layout.b), self.mu, warm, hessian).map_err(|e| {
+        let (ba, bb) = (body(layout.a), body(layout.b));
+        central_scaling(&ba, &bb, self.mu, warm, hessian).map_err(|e| {
             EvalError::new(format!(
                 "minimum scaling of `{}`-`{}`: {e}",
                 self.bodies[layout.a].name, self.bodies[layout.b].name

@@ -238,6 +238,68 @@ fn dcol_derivatives() {
     }
 }
 
+/// The minimum-scaling evaluator where the LP is degenerate (the free box
+/// turned like the post, one face parallel to the post's: the LP's
+/// solution set is a face, its value has a kink in the rotations) and
+/// nearly so, with and without elastic slacks: the central point is smooth
+/// there and its derivatives match finite differences.
+#[test]
+fn dcol_derivatives_at_parallel_faces() {
+    use mott_trajopt::KnotDcol;
+    let m = Arc::new(model());
+    let bodies = bodies(&m, Smoothing::OneSided, false);
+    let pairs = [(0, 2)]; // box - post
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    // 0.25 m from the post's axis along its x, at mid height: faces 5 cm apart.
+    let (px, py) = (1.0 + 0.25 * c, 0.5 + 0.25 * s);
+    for (elastic, tilt) in [(false, 0.0), (true, 0.0), (false, 1e-4), (true, -3e-3)] {
+        let ev = KnotDcol::with_elastic(m.clone(), bodies.clone(), &pairs, elastic);
+        let mut x = vec![px, py, 0.5, tilt, 0.0, 0.3, 0.1, -0.2, 0.05];
+        if elastic {
+            x.push(0.02);
+        }
+        // A lower bound of the LP's scaling, within the gap m mu (m = 12).
+        let mut y = [0.0];
+        ev.eval(&x, &mut y).unwrap();
+        let phi = y[0] - if elastic { x[9] } else { 0.0 };
+        let (alpha, _) = mott_geometry::min_scaling::min_scaling_lp(
+            bodies[0].polytope(),
+            &mott_geometry::Pose::from_xyz_rpy(x[0], x[1], x[2], x[3], x[4], x[5]),
+            bodies[2].polytope(),
+            &mott_geometry::Pose::from_xyz_rpy(1.0, 0.5, 0.0, 0.0, 0.0, 0.3),
+        )
+        .unwrap();
+        assert!(
+            phi <= alpha - 1.0 && phi >= alpha - 1.0 - 12.0 * ev.mu(),
+            "{phi} vs {}",
+            alpha - 1.0
+        );
+        let r = check_derivatives(&ev, &x, &[0.8]).unwrap();
+        assert!(
+            r.max_jacobian_error < 1e-6,
+            "tilt {tilt}: Jacobian error {} at {:?}",
+            r.max_jacobian_error,
+            r.worst_jacobian_entry
+        );
+        let he = r.max_hessian_error.unwrap();
+        assert!(
+            he < 1e-5,
+            "tilt {tilt}: Hessian error {he} at {:?}",
+            r.worst_hessian_entry
+        );
+    }
+    assert!(
+        KnotDcol::new(m.clone(), bodies.clone(), &pairs)
+            .with_mu(0.0)
+            .is_err()
+    );
+    assert!(
+        KnotDcol::new(m.clone(), bodies, &pairs)
+            .with_mu(f64::NAN)
+            .is_err()
+    );
+}
+
 /// The bi-level MOTT offsets: implicit gradient and Hessian of `phi(q)`
 /// against finite differences of the dedicated solver's `phi`.
 #[test]
