@@ -23,13 +23,22 @@
 //! row slacks, `m` rows), an analytic function of the poses, and states
 //!
 //! ```text
-//!   phi = alpha_mu - m mu - 1 >= margin,       alpha_mu - m mu <= alpha* <= alpha_mu
+//!   phi = l (alpha_mu - m mu - 1) >= margin,       alpha_mu - m mu <= alpha* <= alpha_mu
 //! ```
 //!
 //! (`m mu` is the duality gap of the central point): `phi >= 0` still
 //! proves that the exact polytopes do not overlap at the knot, and the
-//! value is at most `m mu` (1.2 % of the scaling for two boxes) below the
-//! LP's. The query is solved inside every evaluation by Newton's method
+//! scaling is at most `m mu` (1.2 % for two boxes) below the LP's.
+//!
+//! **Units.** `l` is the pair's length, the sum of both bodies' inradii
+//! about their centres: two bodies apart along a direction in which their
+//! centre-to-surface distances are `r_a`, `r_b` have distance
+//! `(alpha - 1)(r_a + r_b)`, and `r_a + r_b >= l`, so `phi` is a length
+//! that never exceeds the distance along the separating direction. The
+//! safe mode's margins (metres) and the elastic price (per metre) then
+//! mean for `dcol` what they mean for the MOTT methods (measured against
+//! the dimensionless `alpha - 1`: freebody 267 -> 126 iterations, drone
+//! 751 -> 313 and 11 -> 4 rounds, dual_arm 656 -> 456). The query is solved inside every evaluation by Newton's method
 //! from the dedicated simplex's vertex (or the last central point), see
 //! [`mott_geometry::central_scaling`], which also gives the exact
 //! derivatives with respect to `theta = (R e_1, R e_2, R e_3, p)` of both
@@ -63,6 +72,8 @@ struct PairLayout {
     q: Vec<usize>,
     hess: Vec<(usize, usize)>,
     hess_slots: Vec<usize>,
+    /// The pair's length: the sum of both bodies' inradii about their centres.
+    len: f64,
 }
 
 struct Scratch {
@@ -75,15 +86,15 @@ struct Scratch {
     hess_n: DMatrix<f64>,
 }
 
-/// The minimum-scaling offsets `alpha - 1` of some pairs at one knot
-/// (`alpha` the smooth lower bound of the central point). See the module
-/// docs.
+/// The minimum-scaling offsets `l (alpha - 1)` of some pairs at one knot
+/// (`alpha` the smooth lower bound of the central point, `l` the pair's
+/// length). See the module docs.
 pub struct KnotDcol {
     model: Arc<Model>,
     bodies: Arc<Vec<CollisionBody>>,
     nq: usize,
     mu: f64,
-    /// With elastic slacks: inputs `[q, s]`, outputs `alpha - 1 + s`.
+    /// With elastic slacks: inputs `[q, s]`, outputs `l (alpha - 1) + s`.
     elastic: bool,
     pairs: Vec<PairLayout>,
     jac_pattern: Vec<(usize, usize)>,
@@ -102,7 +113,7 @@ impl KnotDcol {
     }
 
     /// Like [`KnotDcol::new`]; with `elastic`, one slack per pair follows
-    /// `q` in the inputs and is added to the output (`alpha_p - 1 + s_p`),
+    /// `q` in the inputs and is added to the output (`l_p (alpha_p - 1) + s_p`),
     /// for the elastic mode of the trajectory program.
     pub fn with_elastic(
         model: Arc<Model>,
@@ -128,12 +139,22 @@ impl KnotDcol {
                 .flat_map(|&r| q.iter().filter(move |&&c| c <= r).map(move |&c| (r, c)))
                 .collect();
             hess_entries.extend(hess.iter().copied());
+            let inradius = |bi: usize| {
+                let poly = bodies[bi].polytope();
+                let c = poly.interior_point().coords;
+                poly.normals()
+                    .iter()
+                    .zip(poly.offsets())
+                    .map(|(n, o)| o - n.dot(&c))
+                    .fold(f64::INFINITY, f64::min)
+            };
             layouts.push(PairLayout {
                 a,
                 b,
                 q,
                 hess,
                 hess_slots: Vec::new(),
+                len: inradius(a) + inradius(b),
             });
         }
         hess_entries.sort_unstable();
@@ -183,6 +204,12 @@ impl KnotDcol {
     /// The barrier parameter of the central point.
     pub fn mu(&self) -> f64 {
         self.mu
+    }
+
+    /// The length `l_p` pair `p`'s output is measured in (`l_p (alpha - 1)`):
+    /// the sum of both bodies' inradii about their centres.
+    pub fn pair_length(&self, p: usize) -> Option<f64> {
+        self.pairs.get(p).map(|l| l.len)
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Scratch> {
@@ -289,7 +316,9 @@ impl Evaluator for KnotDcol {
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
         for (p, out) in y.iter_mut().enumerate() {
-            *out = self.sol(s, p)?.alpha - 1.0 + if self.elastic { x[self.nq + p] } else { 0.0 };
+            let len = self.pairs[p].len;
+            *out = len * (self.sol(s, p)?.alpha - 1.0)
+                + if self.elastic { x[self.nq + p] } else { 0.0 };
         }
         Ok(())
     }
@@ -300,7 +329,7 @@ impl Evaluator for KnotDcol {
         self.update(s, &x[..self.nq])?;
         let mut k = 0;
         for (p, layout) in self.pairs.iter().enumerate() {
-            let g = self.sol(s, p)?.gradient;
+            let g = layout.len * self.sol(s, p)?.gradient;
             self.theta_jacobian(s, layout)?;
             for &v in &layout.q {
                 values[k] = (0..24).map(|r| g[r] * s.jt[(r, v)]).sum();
@@ -326,7 +355,7 @@ impl Evaluator for KnotDcol {
             let z = self.sol(s, p)?.z;
             let sol = self.query(s, layout, Some(&z), true)?;
             let (g, h) = match sol.hessian {
-                Some(h) => (sol.gradient, h),
+                Some(h) => (layout.len * sol.gradient, layout.len * h),
                 None => return Err(EvalError::new("minimum scaling: no Hessian")),
             };
             self.theta_jacobian(s, layout)?;

@@ -12,7 +12,7 @@
 //! | `mott` | `u_a, u_b, a, phi, l_a, l_b` | full-rank MOTT equations, `phi >= margin` | [`mott_constraint`] |
 //! | `mott-literal` | `u_a, u_b, a, phi` | the paper's equations (unit normals), `phi >= margin` | [`mott_constraint`] |
 //! | `mott-bilevel` | none | `phi(q)` from the MOTT query, implicit derivatives | [`reduced_constraint`] |
-//! | `dcol` | none | minimum scaling `alpha(q) - 1 >= margin` (LP) | [`dcol_constraint`] |
+//! | `dcol` | none | minimum scaling `l (alpha(q) - 1) >= margin` (the LP's central point, implicit derivatives) | [`dcol_constraint`] |
 //!
 //! Here `phi` is the minimum offset to touch: the signed distance by which
 //! body `b` must move along the unit direction `a` to touch body `a`, with

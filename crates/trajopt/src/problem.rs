@@ -11,7 +11,8 @@
 //! with non-penetration stated by one of three [`Method`]s: the MOTT
 //! conditions (full-rank or literal, [`crate::mott_constraint`]) with the
 //! bound `phi >= margin` on each pair's offset variable, or the bi-level
-//! minimum scaling `alpha - 1 >= margin` ([`crate::dcol_constraint`]).
+//! minimum scaling `l (alpha - 1) >= margin` (smoothed, in units of the
+//! pair's length `l`; [`crate::dcol_constraint`]).
 //! Everything else is the same for the three methods, and so is the start:
 //! the straight line from start to goal; for MOTT, every pair's unknowns at
 //! every knot are initialized by the dedicated static MOTT query

@@ -92,7 +92,8 @@ pub struct PairJson {
     #[serde(deserialize_with = "nan::vec")]
     pub clearance: Vec<f64>,
     /// The offset `phi` the solver found at every knot (smoothed sets; for
-    /// `dcol` the scaling `alpha - 1`).
+    /// `dcol` `l (alpha - 1)`, the minimum scaling times the pair's length,
+    /// see [`crate::dcol_constraint`]).
     #[serde(deserialize_with = "nan::vec")]
     pub phi: Vec<f64>,
     /// Smallest exact signed distance along each segment between knots

@@ -868,7 +868,7 @@ fn offsets(
                     context: format!("collision offsets at knot {}", k.knot),
                     message: e.to_string(),
                 })?;
-            // Remove the elastic slack: report alpha - 1 itself.
+            // Remove the elastic slack: report the offset itself.
             for (p, vp) in v.iter_mut().enumerate() {
                 if let Some(s) = k.slacks.get(p) {
                     *vp -= r.get_solution_var(s);

@@ -261,7 +261,9 @@ fn dcol_derivatives_at_parallel_faces() {
         // A lower bound of the LP's scaling, within the gap m mu (m = 12).
         let mut y = [0.0];
         ev.eval(&x, &mut y).unwrap();
-        let phi = y[0] - if elastic { x[9] } else { 0.0 };
+        let len = ev.pair_length(0).unwrap();
+        assert!((len - 0.14).abs() < 1e-12, "inradii 0.04 + 0.1, got {len}");
+        let phi = (y[0] - if elastic { x[9] } else { 0.0 }) / len;
         let (alpha, _) = mott_geometry::min_scaling::min_scaling_lp(
             bodies[0].polytope(),
             &mott_geometry::Pose::from_xyz_rpy(x[0], x[1], x[2], x[3], x[4], x[5]),
