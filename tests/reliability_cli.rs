@@ -66,6 +66,7 @@ fn usage_errors_exit_with_2() {
         &["frobnicate"][..],
         &["sweep", "--drone", "-3"][..],
         &["solve", "freebody", "--backend", "cplex"][..],
+        &["solve", "freebody", "--hessian", "bfgs"][..],
     ] {
         let o = mott(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -166,6 +167,10 @@ fn an_unsolved_scene_exits_with_1_after_printing_its_report() {
 
 #[test]
 fn other_commands_on_bad_input() {
+    fails_with(
+        &["solve", "freebody", "--hessian", "limited-memory"],
+        &["--hessian limited-memory needs --backend ipopt"],
+    );
     fails_with(
         &[
             "render",

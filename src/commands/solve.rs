@@ -71,6 +71,12 @@ pub struct SolveArgs {
     /// The NLP solver.
     #[arg(long, default_value = "interior-point", value_parser = ["interior-point", "ipopt"])]
     pub backend: String,
+    /// The Hessian of the Lagrangian with `--backend ipopt`: `exact` (the
+    /// default) or `limited-memory` (Ipopt's L-BFGS, a quasi-Newton
+    /// Hessian as SNOPT's in the paper; measured: `dcol` solves all four
+    /// scenes so). The interior-point backend has exact Hessians only.
+    #[arg(long, value_parser = ["exact", "limited-memory"])]
+    pub hessian: Option<String>,
     /// Price of a unit of violated offset in the first round (elastic
     /// mode; default 1000); 0 for hard offset bounds.
     #[arg(long, allow_hyphen_values = true)]
@@ -149,6 +155,22 @@ impl SolveArgs {
             safe: !self.unsafe_mode,
             ..SolveOptions::default()
         };
+        match (self.hessian.as_deref(), backend) {
+            (Some("limited-memory"), Backend::Ipopt) => {
+                options.ipopt.hessian = mott_program::HessianApproximation::LimitedMemory;
+            }
+            (Some("limited-memory"), _) => {
+                return Err(format!(
+                    "--hessian limited-memory needs --backend ipopt (the {} backend has exact Hessians only)",
+                    backend.name()
+                )
+                .into());
+            }
+            (Some(_), Backend::Ipopt) => {
+                options.ipopt.hessian = mott_program::HessianApproximation::Exact;
+            }
+            _ => {}
+        }
         if let Some(w) = self.elastic {
             options.elastic = if w == 0.0 { None } else { Some(w) };
         }
