@@ -157,17 +157,21 @@ fn methods_agree_on_a_simple_scene() {
     assert!(gap(&single, &bilevel) < 1e-4, "{}", gap(&single, &bilevel));
     assert!(gap(&single, &ipopt) < 1e-4, "{}", gap(&single, &ipopt));
     assert!((single.cost - bilevel.cost).abs() < 1e-6);
-    // The baseline keeps the exact boxes apart (scaling >= 1) and pays about
-    // the same detour.
-    assert!(gap(&single, &dcol) < 0.05, "{}", gap(&single, &dcol));
+    // The baseline keeps the exact boxes apart at the knots (its constraint
+    // is a lower bound of the scaling, so phi >= 0 proves it) and pays about
+    // the same detour. The MOTT solution lets the smoothed sets' insets
+    // overlap (-7.9 mm); where the mover passes the post's corner the
+    // exact boxes need 5.1 cm more sideways at one knot (measured, cost
+    // +0.03 %).
+    assert!(gap(&single, &dcol) < 0.06, "{}", gap(&single, &dcol));
     assert!(
-        (dcol.cost - single.cost).abs() < 0.01 * single.cost,
+        (dcol.cost - single.cost).abs() < 1e-3 * single.cost,
         "{} vs {}",
         dcol.cost,
         single.cost
     );
     assert!(
-        dcol.min_knot_clearance > -1e-3,
+        dcol.min_knot_clearance > -1e-6,
         "{}",
         dcol.min_knot_clearance
     );

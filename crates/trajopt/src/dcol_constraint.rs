@@ -1,7 +1,8 @@
 //! The bi-level baseline (DCOL-style minimum scaling): for every pair at
 //! one knot, the smallest uniform scaling `alpha` of both exact polytopes
 //! about their centres at which they touch, solved inside every
-//! evaluation, `phi = alpha - 1`.
+//! evaluation; the constraint is `phi = l (alpha - 1) >= margin` with the
+//! smoothing and the length `l` below.
 //!
 //! With facet rows `A_k u <= b_k` in the link frame, centre `c` (the
 //! polytope's interior point) and `bt_k = b_k - A_k c > 0`, body `B` scaled
@@ -38,8 +39,11 @@
 //! safe mode's margins (metres) and the elastic price (per metre) then
 //! mean for `dcol` what they mean for the MOTT methods (measured against
 //! the dimensionless `alpha - 1`: freebody 267 -> 126 iterations, drone
-//! 751 -> 313 and 11 -> 4 rounds, dual_arm 656 -> 456). The query is solved inside every evaluation by Newton's method
-//! from the dedicated simplex's vertex (or the last central point), see
+//! 751 -> 313 and 11 -> 4 rounds, dual_arm 656 -> 456).
+//!
+//! **Evaluation.** The query is solved inside every evaluation by Newton's
+//! method from the dedicated simplex's vertex (the Hessian evaluation at
+//! the same point restarts from the central point found there), see
 //! [`mott_geometry::central_scaling`], which also gives the exact
 //! derivatives with respect to `theta = (R e_1, R e_2, R e_3, p)` of both
 //! bodies by the implicit function theorem. They are chained to the joint
@@ -62,7 +66,8 @@ use std::sync::{Arc, Mutex};
 /// 3e-4 freebody, drone and dual_arm solve; 1e-2 is the fastest on the
 /// drone but its lower bound is 12 % of the scaling below the LP for two
 /// boxes (16 mm of clearance on freebody), at 1e-4 the drone fails again
-/// (the kinks come back); 1e-3 keeps the bound within 1.2 %.
+/// (the kinks come back); 1e-3 keeps the bound within 1.2 % and, with the
+/// length scaling, needs fewer iterations than 3e-4.
 pub const DCOL_MU: f64 = 1e-3;
 
 #[derive(Debug, Clone)]
