@@ -13,23 +13,31 @@
 //! the offset of every pair at every knot and iterates:
 //!
 //! 1. solve (round 0 from the straight line with elastic offsets; later
-//!    rounds with the offsets hard, warm-started from the previous round);
+//!    rounds with the offsets hard, warm-started from the previous round:
+//!    its variables and its multipliers, also when sub-knots were added,
+//!    since the old program is a prefix of the new one);
 //! 2. verify on the exact polytopes ([`crate::verify`]): exact distances at
 //!    the knots, conservative advancement on the segments;
 //! 3. where a knot has clearance below [`SafeSettings::target`], raise its
 //!    margin by the deficit plus [`SafeSettings::step`] and half of the
 //!    margin it already has (so that stubborn corners converge in a few
-//!    rounds); where a segment is not certified, add a *sub-knot*: the
-//!    pair's collision constraint at the configuration between the two
+//!    rounds), and at least to the *local inset* there plus the target and
+//!    the step: how much the smoothed offset overstates the exact distance
+//!    at that configuration (`phi - d`, from a static MOTT query and the
+//!    exact distance), so that `phi >= margin` reads `d >= target` where the
+//!    constraint sits; where a segment is not certified, add a *sub-knot*:
+//!    the pair's collision constraint at the configuration between the two
 //!    knots where the distance was smallest ([`crate::interpolated`]) and at
 //!    a quarter, half and three quarters of the segment, or, if those
-//!    sub-knots exist, raise their margins. A new sub-knot's margin is the
-//!    *local inset* there plus the target and the step: how much the
-//!    smoothed offset overstates the exact distance at that configuration
-//!    (`phi - d`, from a static MOTT query and the exact distance), so
-//!    that `phi >= margin` reads `d >= target` where the constraint sits
-//!    (a margin copied from the neighbouring knots is too small at an edge
-//!    and too large on a face, where it can make a narrow slot infeasible);
+//!    sub-knots exist, raise their margins in the same way. A new
+//!    sub-knot's margin is the larger of its local inset and the largest
+//!    local inset met so far where a segment of the pair overlapped, plus
+//!    the target and the step: the optimizer moves a passage that got
+//!    margins to the next segment, where an edge or a corner is nearest
+//!    again (measured on the bookshelf: the book's corner slid one or two
+//!    segments earlier every round). A margin copied from the
+//!    neighbouring knots is too small at an edge and too large on a face,
+//!    where it can make a narrow slot infeasible;
 //! 4. stop when every knot is clear and every segment certified.
 //!
 //! The verification samples a segment that advancement does not certify
@@ -41,10 +49,10 @@
 //! clearance at and between the knots. If a hard repair round fails to
 //! solve, it is solved once more with elastic offsets from the last
 //! solved trajectory (the rounds after it are hard again); if that fails
-//! too, the last round that solved is returned with its verification. If
-//! the first solve with the scene's bodies fails from the continuation's
-//! trajectory, it is solved once more from the user's start (the initial
-//! guess or the straight line).
+//! too, the last round that solved is returned with its verification. The
+//! first solve with the scene's bodies starts from the continuation's
+//! trajectory and multipliers; if it fails, it is solved once more from the
+//! user's start (the initial guess or the straight line).
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -138,12 +146,12 @@ impl Nlp {
         &self,
         prog: &MathematicalProgram,
         cb: &mut dyn FnMut(&IterationInfo) -> bool,
-        previous: Option<&MathematicalProgramResult>,
+        previous: Option<&(WarmStart, f64)>,
     ) -> Result<MathematicalProgramResult, SolveError> {
         match (self, previous) {
-            (Nlp::Ip(s), Some(prev)) => {
-                let mut warm = s.clone().with_warm_start(WarmStart::from_result(prev));
-                warm.settings_mut().mu_init = 1e-4;
+            (Nlp::Ip(s), Some((prev, mu))) => {
+                let mut warm = s.clone().with_warm_start(prev.clone());
+                warm.settings_mut().mu_init = *mu;
                 warm.solve_with_callback(prog, cb)
             }
             (Nlp::Ip(s), None) => s.solve_with_callback(prog, cb),
@@ -151,6 +159,18 @@ impl Nlp {
         }
     }
 }
+
+/// The initial barrier parameter of a solve warm-started from the
+/// multipliers of a solve of the same program (other margins, or the
+/// continuation's bodies).
+const WARM_MU: f64 = 1e-4;
+
+/// The initial barrier parameter of a solve warm-started from the
+/// multipliers of a smaller program (before sub-knots were added): the new
+/// sub-knots start violated, and a small barrier parameter then made the
+/// solver fail (measured on the bookshelf: 1e-4 hit the iteration limit,
+/// 1e-1 solved in 713 iterations).
+const REBUILD_MU: f64 = 1e-1;
 
 /// Options of [`solve`].
 #[derive(Debug, Clone)]
@@ -360,7 +380,7 @@ fn run_round(
     prog: &MathematicalProgram,
     round: usize,
     started: Instant,
-    previous: Option<&MathematicalProgramResult>,
+    previous: Option<&(WarmStart, f64)>,
     progress: &mut dyn FnMut(&ProgressEvent),
     convergence: &mut Vec<IterationJson>,
 ) -> Result<MathematicalProgramResult, TrajoptError> {
@@ -428,6 +448,7 @@ pub fn solve(
         .clone()
         .unwrap_or_else(|| default_continuation(options.method));
     let mut guess: Option<Vec<Vec<f64>>> = options.initial_guess.clone();
+    let mut stage_result: Option<MathematicalProgramResult> = None;
     for stage in &stages {
         let mut sc = scene.clone();
         if let Some(sm) = stage.smoothing {
@@ -465,6 +486,7 @@ pub fn solve(
         rounds += 1;
         iterations += r.details().iterations;
         guess = Some(trajectory_of(&tp, &r));
+        stage_result = Some(r);
     }
 
     let bodies = Arc::new(collision_bodies(
@@ -473,6 +495,7 @@ pub fn solve(
         options.outer_sets,
     )?);
     let mut subknots: Vec<SubKnot> = Vec::new();
+    let mut seen = vec![0.0; np];
     let mut tp = TrajectoryProgram::build(
         scene,
         &model,
@@ -485,7 +508,15 @@ pub fn solve(
             subknots: &subknots,
         },
     )?;
-    let mut previous: Option<MathematicalProgramResult> = None;
+    // The first solve with the scene's bodies has the continuation's
+    // structure: it starts from the continuation's multipliers too.
+    // Measured: dual_arm's failed after 1000 iterations from the
+    // continuation's trajectory alone (and was redone from the straight
+    // line); with its multipliers it solves in 133.
+    let mut previous: Option<(WarmStart, f64)> = match stage_result {
+        Some(r) if r.is_success() => extended_warm_start(&tp.prog, &r)?.map(|w| (w, WARM_MU)),
+        _ => None,
+    };
     // The last round that solved, with its verification and sub-knots.
     let mut best: Option<Best> = None;
     let mut last_failure: Option<MathematicalProgramResult> = None;
@@ -598,6 +629,7 @@ pub fn solve(
                 ss,
                 options.outer_sets,
                 &inset,
+                &mut seen,
             );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
@@ -621,14 +653,22 @@ pub fn solve(
                 },
             )?;
             tp.set_hard(true)?;
-            previous = None;
+            // The old program is a prefix of the new one: start the old
+            // variables and multipliers where the last round left them.
+            previous = extended_warm_start(&tp.prog, result)?.map(|w| (w, REBUILD_MU));
+            if previous.is_some() {
+                let mut x0 = tp.prog.initial_guess().to_vec();
+                x0[..x.len()].copy_from_slice(&x);
+                let all = tp.prog.decision_variables();
+                tp.prog.set_initial_guess(&all, &x0)?;
+            }
         } else {
             tp.subknots.clone_from(&subknots);
             tp.set_margins(&margins)?;
             tp.set_hard(true)?;
             let all = tp.prog.decision_variables();
             tp.prog.set_initial_guess(&all, &x)?;
-            previous = Some(result.clone());
+            previous = Some((WarmStart::from_result(result), WARM_MU));
         }
     }
 
@@ -737,6 +777,44 @@ struct Best {
 /// tolerance.
 const SLACK_TOLERANCE: f64 = 1e-6;
 
+/// The multipliers of `result` as a warm start of `prog`, a program that
+/// extends the one `result` solved (the same variables and bindings first,
+/// then new ones: sub-knots are appended), with zeros for the new bindings
+/// and bounds; `None` when `prog` does not extend that program.
+fn extended_warm_start(
+    prog: &MathematicalProgram,
+    result: &MathematicalProgramResult,
+) -> Result<Option<WarmStart>, TrajoptError> {
+    let mut ws = WarmStart::from_result(result);
+    let (n, bindings) = (prog.num_vars(), prog.constraints());
+    let old_n = result.x().len();
+    if old_n > n
+        || ws.bound_lower_duals.len() != old_n
+        || ws.bound_upper_duals.len() != old_n
+        || ws.constraint_duals.len() > bindings.len()
+    {
+        return Ok(None);
+    }
+    let mut rows = Vec::with_capacity(bindings.len());
+    for b in &bindings {
+        rows.push(prog.constraint_bounds(b)?.0.len());
+    }
+    if ws
+        .constraint_duals
+        .iter()
+        .zip(&rows)
+        .any(|(d, &r)| d.len() != r)
+    {
+        return Ok(None);
+    }
+    ws.bound_lower_duals.resize(n, 0.0);
+    ws.bound_upper_duals.resize(n, 0.0);
+    for &r in &rows[ws.constraint_duals.len()..] {
+        ws.constraint_duals.push(vec![0.0; r]);
+    }
+    Ok(Some(ws))
+}
+
 /// The largest elastic slack of a solution (0 for hard programs).
 fn elastic_violation(tp: &TrajectoryProgram, result: &MathematicalProgramResult) -> f64 {
     tp.knots
@@ -782,7 +860,9 @@ fn local_inset(
 
 /// The repair of the safe mode (module docs, step 3). Returns true when a
 /// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
-/// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`.
+/// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`;
+/// `seen[p]` is the largest local inset of pair `p` met so far where one of
+/// its segments was not certified (updated here).
 fn repair(
     margins: &mut [Vec<f64>],
     subknots: &mut Vec<SubKnot>,
@@ -790,14 +870,29 @@ fn repair(
     s: &SafeSettings,
     outer: bool,
     inset: &dyn Fn(usize, usize, f64) -> f64,
+    seen: &mut [f64],
 ) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
     let mut added = false;
     for (p, m) in margins.iter_mut().enumerate() {
+        // The largest local inset of the pair where a segment overlapped,
+        // this round or before.
+        for t in 0..last {
+            if !v.certified[p][t] {
+                seen[p] = seen[p].max(inset(p, t, v.segment_argmin[p][t]));
+            }
+        }
         if !outer {
-            for (mt, &c) in m.iter_mut().zip(&v.clearance[p]).take(last).skip(1) {
+            for (t, (mt, &c)) in m
+                .iter_mut()
+                .zip(&v.clearance[p])
+                .enumerate()
+                .take(last)
+                .skip(1)
+            {
                 if c < s.target {
-                    *mt += s.target - c + s.step + 0.5 * *mt;
+                    let grown = *mt + s.target - c + s.step + 0.5 * *mt;
+                    *mt = grown.max(inset(p, t, 0.0) + s.target + s.step);
                 }
             }
         }
@@ -821,7 +916,7 @@ fn repair(
                     }
                 }
                 for f in at {
-                    let margin = inset(p, t, f) + s.target + s.step;
+                    let margin = inset(p, t, f).max(seen[p]) + s.target + s.step;
                     subknots.push(SubKnot {
                         segment: t,
                         s: f,
@@ -832,7 +927,8 @@ fn repair(
                 added = true;
             } else {
                 for k in here.iter_mut() {
-                    k.margin += raise + 0.5 * k.margin;
+                    let grown = k.margin + raise + 0.5 * k.margin;
+                    k.margin = grown.max(inset(p, t, k.s) + s.target + s.step);
                 }
             }
         }
