@@ -81,7 +81,7 @@ fn dual_arm_bilevel_is_solved_safely() {
 }
 
 /// The book goes down between the bookends with the single-level MOTT
-/// conditions too (8 solves: the continuation stage and 7 rounds).
+/// conditions too (7 solves: the continuation stage and 6 rounds).
 #[test]
 fn bookshelf_is_solved_safely() {
     let scene = load_scene("bookshelf").unwrap();
@@ -91,7 +91,7 @@ fn bookshelf_is_solved_safely() {
 /// The book goes down between the bookends (2 cm each side, about the sum
 /// of the two bodies' smoothing insets). Solved since the sub-knot margins
 /// are the local insets and a failed hard repair round is retried
-/// elastically (6 solves).
+/// elastically (8 solves).
 #[test]
 fn bookshelf_bilevel_is_solved_safely() {
     let scene = load_scene("bookshelf").unwrap();

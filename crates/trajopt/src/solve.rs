@@ -31,11 +31,12 @@
 //!    a quarter, half and three quarters of the segment, or, if those
 //!    sub-knots exist, raise their margins in the same way. A new
 //!    sub-knot's margin is the larger of its local inset and the largest
-//!    local inset met so far where a segment of the pair overlapped, plus
-//!    the target and the step: the optimizer moves a passage that got
-//!    margins to the next segment, where an edge or a corner is nearest
-//!    again (measured on the bookshelf: the book's corner slid one or two
-//!    segments earlier every round). A margin copied from the
+//!    local inset met in an earlier round where a segment of the pair at
+//!    most four segments away overlapped, plus the target and the step:
+//!    the optimizer moves a passage that got margins to a nearby segment,
+//!    where an edge or a corner is nearest again (measured on the
+//!    bookshelf: the book's corner slid one or two segments earlier every
+//!    round). A margin copied from the
 //!    neighbouring knots is too small at an edge and too large on a face,
 //!    where it can make a narrow slot infeasible;
 //! 4. stop when every knot is clear and every segment certified.
@@ -495,7 +496,7 @@ pub fn solve(
         options.outer_sets,
     )?);
     let mut subknots: Vec<SubKnot> = Vec::new();
-    let mut seen = vec![0.0; np];
+    let mut seen = vec![vec![0.0; t_len.saturating_sub(1)]; np];
     let mut tp = TrajectoryProgram::build(
         scene,
         &model,
@@ -858,11 +859,19 @@ fn local_inset(
     }
 }
 
+/// How far (in segments) a passage that overlapped is looked for in later
+/// rounds: a new sub-knot gets at least the largest local inset met in an
+/// earlier round on a segment this close (measured on the bookshelf: the
+/// book's corner slid one or two segments earlier every round; 2 gave 11
+/// rounds, 4 gave 7, a pair-wide maximum 8 but made hard rounds of
+/// cluttered drone variants infeasible, up to 17 rounds).
+const SLIDE_SEGMENTS: usize = 4;
+
 /// The repair of the safe mode (module docs, step 3). Returns true when a
 /// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
 /// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`;
-/// `seen[p]` is the largest local inset of pair `p` met so far where one of
-/// its segments was not certified (updated here).
+/// `seen[p][t]` is the largest local inset of pair `p` met where segment
+/// `t` was not certified, over the earlier rounds (updated here).
 fn repair(
     margins: &mut [Vec<f64>],
     subknots: &mut Vec<SubKnot>,
@@ -870,18 +879,27 @@ fn repair(
     s: &SafeSettings,
     outer: bool,
     inset: &dyn Fn(usize, usize, f64) -> f64,
-    seen: &mut [f64],
+    seen: &mut [Vec<f64>],
 ) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
     let mut added = false;
     for (p, m) in margins.iter_mut().enumerate() {
-        // The largest local inset of the pair where a segment overlapped,
-        // this round or before.
-        for t in 0..last {
+        // `seen[p][t]`: the largest local inset met where segment `t`
+        // overlapped in an earlier round; the rows of this round are
+        // recorded after the sub-knots are placed.
+        let before = seen[p].clone();
+        for (t, st) in seen[p].iter_mut().enumerate().take(last) {
             if !v.certified[p][t] {
-                seen[p] = seen[p].max(inset(p, t, v.segment_argmin[p][t]));
+                *st = st.max(inset(p, t, v.segment_argmin[p][t]));
             }
         }
+        let seen_near = |t: usize| -> f64 {
+            let lo = t.saturating_sub(SLIDE_SEGMENTS);
+            let hi = (t + SLIDE_SEGMENTS + 1).min(before.len());
+            before
+                .get(lo..hi)
+                .map_or(0.0, |b| b.iter().copied().fold(0.0, f64::max))
+        };
         if !outer {
             for (t, (mt, &c)) in m
                 .iter_mut()
@@ -916,7 +934,7 @@ fn repair(
                     }
                 }
                 for f in at {
-                    let margin = inset(p, t, f).max(seen[p]) + s.target + s.step;
+                    let margin = inset(p, t, f).max(seen_near(t)) + s.target + s.step;
                     subknots.push(SubKnot {
                         segment: t,
                         s: f,
