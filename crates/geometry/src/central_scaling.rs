@@ -41,6 +41,50 @@
 //! decrement `lambda^2 / mu` is below `1e-14`, then takes one more full
 //! step (the decrement after it is at rounding level).
 //!
+//! **Relative barrier** ([`Barrier::Relative`]). The slacks of the central
+//! point above are about `mu bt_k` whatever the scaling, so its smoothing
+//! width in a rotation (lever arm about `alpha` times the body size)
+//! shrinks like `mu / alpha`. In the perspective variables
+//! `y = (w, t) = (x / alpha, 1 / alpha)` (`alpha > 0`) the rows are affine,
+//! `s_k / alpha = bt_k + t n_k . p - n_k . w`, and the LP is
+//! `max ln t s.t. s_k / alpha >= 0` (the same optimum, `t* = 1 / alpha*`).
+//! Its central point
+//!
+//! ```text
+//!   y_mu = argmax  F(y) = ln t + mu sum_k ln (s_k / alpha)
+//! ```
+//!
+//! is unique (`F` strictly concave: `ln t` is concave and the rows span
+//! `R^4`) and, in `z`, the unique stationary point of
+//!
+//! ```text
+//!   f(z) = -F = (1 + m mu) ln alpha - mu sum_k ln s_k(z)
+//! ```
+//!
+//! (`z -> y` is a diffeomorphism of `alpha > 0`; at the stationary point
+//! `grad2_z f = J^T grad2_y (-F) J` is positive definite). Bound: with
+//! `lambda_k = mu / (s_k / alpha) >= 0` the Lagrangian
+//! `L(y, lambda) = ln t + sum lambda_k s_k / alpha` is concave in `y` and
+//! stationary at `y_mu`, so the dual function is
+//! `sup_y L = ln t_mu + m mu`, and weak duality gives `ln t* <= ln t_mu + m mu`:
+//!
+//! ```text
+//!   alpha_mu exp(-m mu)  <=  alpha*  <=  alpha_mu,
+//! ```
+//!
+//! and [`central_scaling_with`] returns `alpha_lb = alpha_mu exp(-m mu)`.
+//! Stationarity in `alpha` gives `sum_k lambda_k bt_k = (1 + m mu) / alpha`
+//! with `lambda_k = mu / s_k`, so the slacks are now about `mu alpha bt_k`:
+//! the width in a rotation no longer shrinks with `alpha`. Newton's method
+//! runs in `y` (about the midpoint of the centres), damped as above on the
+//! self-concordant `-F / mu`, from the LP vertex with `alpha` raised by
+//! `m mu`. The derivatives are those below with `f`'s extra term: `H`
+//! gains `-(1 + m mu) / alpha^2` in its `alpha-alpha` entry (which changes
+//! `dz / dtheta` and `v`), and `d2 alpha / dtheta2` gains
+//! `-2 (1 + m mu) v_alpha (d alpha / dtheta)(d alpha / dtheta)^T / alpha^3`
+//! (the third derivative of the logarithm along the total derivative);
+//! both are then scaled by `exp(-m mu)`.
+//!
 //! **Derivatives.** The parameters are `theta = (r_1, r_2, r_3, p)` of each
 //! body (the columns of `R` and the world centre; 24 for the pair), so that
 //! `n_k = sum_j a_kj r_j` and `s_k` is bilinear in `theta` and `z`. With
@@ -63,7 +107,8 @@
 //!   d2 alpha / dtheta2 = mu sum_k [ 2 c_k sh_k sh_k^T / s_k^3 - (ch_k sh_k^T + sh_k ch_k^T + c_k Q_k) / s_k^2 ].
 //! ```
 //!
-//! Both are checked against finite differences in the tests.
+//! Both are checked against finite differences in the tests, for both
+//! barriers.
 
 use crate::error::{GeometryError, Result};
 use crate::polytope::Polytope;
@@ -92,7 +137,8 @@ pub struct CentralScaling {
     pub alpha: f64,
     /// The central point `z_mu = (x, alpha_mu)`.
     pub z: Vector4<f64>,
-    /// The duality gap `m mu` (`alpha_mu = alpha + gap`).
+    /// `alpha_mu - alpha`: the duality gap `m mu` ([`Barrier::Absolute`]),
+    /// `alpha_mu (1 - exp(-m mu))` ([`Barrier::Relative`]).
     pub gap: f64,
     /// Newton iterations of the centring.
     pub iterations: usize,
@@ -164,6 +210,18 @@ fn objective(rs: &[Row], centres: &[Vector3<f64>; 2], z: &Vector4<f64>, mu: f64)
     f
 }
 
+/// Which barrier problem defines the central point (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Barrier {
+    /// `min alpha - mu sum ln s_k`; lower bound `alpha_mu - m mu`.
+    #[default]
+    Absolute,
+    /// `min (1 + m mu) ln alpha - mu sum ln s_k` (the central point of
+    /// `max ln t` in the perspective variables `t = 1 / alpha`); lower
+    /// bound `alpha_mu exp(-m mu)`.
+    Relative,
+}
+
 /// The central point of the minimum-scaling LP of `a` and `b` at barrier
 /// parameter `mu`, the smooth lower bound `alpha_mu - m mu` of the minimum
 /// scaling and its derivatives (see the module docs). `warm`: a previous
@@ -172,6 +230,19 @@ pub fn central_scaling(
     a: &ScaledBody,
     b: &ScaledBody,
     mu: f64,
+    warm: Option<&Vector4<f64>>,
+    hessian: bool,
+) -> Result<CentralScaling> {
+    central_scaling_with(a, b, mu, Barrier::Absolute, warm, hessian)
+}
+
+/// [`central_scaling`] with the barrier problem `barrier`: for
+/// [`Barrier::Relative`] the lower bound is `alpha_mu exp(-m mu)`.
+pub fn central_scaling_with(
+    a: &ScaledBody,
+    b: &ScaledBody,
+    mu: f64,
+    barrier: Barrier,
     warm: Option<&Vector4<f64>>,
     hessian: bool,
 ) -> Result<CentralScaling> {
@@ -197,6 +268,9 @@ pub fn central_scaling(
     let m = rs.len();
     let centres = [a.centre, b.centre];
     let gap = m as f64 * mu;
+    if barrier == Barrier::Relative {
+        return relative(&rs, &centres, mu, warm, hessian);
+    }
     let inside = |z: &Vector4<f64>| rs.iter().all(|r| slack(r, &centres, z) > 0.0);
     let mut z = match warm.filter(|w| inside(w)) {
         Some(w) => *w,
@@ -257,7 +331,7 @@ pub fn central_scaling(
             reason: format!("Newton's method did not converge in {iterations} iterations"),
         });
     }
-    let (gradient, hess) = derivatives(&rs, &centres, &z, mu, hessian)?;
+    let (gradient, hess) = derivatives(&rs, &centres, &z, mu, None, hessian)?;
     Ok(CentralScaling {
         alpha: z[3] - gap,
         z,
@@ -265,6 +339,131 @@ pub fn central_scaling(
         iterations,
         gradient,
         hessian: hess,
+    })
+}
+
+/// The [`Barrier::Relative`] central point. Newton's method runs in the
+/// perspective variables `y = (w, t) = ((x - o) / alpha, 1 / alpha)`
+/// (`o` the midpoint of the centres), where the rows are affine,
+/// `s_k / alpha = bt_k + t n_k . (p - o) - n_k . w`, and the objective
+/// `-ln t - mu sum ln (s_k / alpha)` is strictly convex and, over `mu`,
+/// self-concordant.
+fn relative(
+    rs: &[Row],
+    centres: &[Vector3<f64>; 2],
+    mu: f64,
+    warm: Option<&Vector4<f64>>,
+    hessian: bool,
+) -> Result<CentralScaling> {
+    let m = rs.len() as f64;
+    let o = 0.5 * (centres[0] + centres[1]);
+    // rho_k . y + bt_k = s_k / alpha.
+    let rho: Vec<Vector4<f64>> = rs
+        .iter()
+        .map(|r| {
+            let np = r.n.dot(&(centres[r.body] - o));
+            Vector4::new(-r.n.x, -r.n.y, -r.n.z, np)
+        })
+        .collect();
+    let shat = |y: &Vector4<f64>, k: usize| rs[k].bt + rho[k].dot(y);
+    let inside = |y: &Vector4<f64>| y[3] > 0.0 && (0..rs.len()).all(|k| shat(y, k) > 0.0);
+    let phi = |y: &Vector4<f64>| {
+        if !inside(y) {
+            return f64::INFINITY;
+        }
+        let mut f = -y[3].ln();
+        for k in 0..rs.len() {
+            f -= mu * shat(y, k).ln();
+        }
+        f
+    };
+    let to_y = |z: &Vector4<f64>| {
+        let x = Vector3::new(z[0], z[1], z[2]) - o;
+        Vector4::new(x.x / z[3], x.y / z[3], x.z / z[3], 1.0 / z[3])
+    };
+    let mut y = match warm.filter(|w| w[3] > 0.0).map(to_y).filter(inside) {
+        Some(y) => y,
+        None => {
+            let mut z = start(rs, centres, m * mu);
+            z[3] = z[3].max(1e-9);
+            to_y(&z)
+        }
+    };
+    if !inside(&y) {
+        return Err(GeometryError::NoConvergence {
+            solver: "central minimum scaling",
+            reason: "no strictly feasible start".into(),
+        });
+    }
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < MAX_NEWTON {
+        let mut g = Vector4::new(0.0, 0.0, 0.0, -1.0 / y[3]);
+        let mut h = Matrix4::zeros();
+        h[(3, 3)] = 1.0 / (y[3] * y[3]);
+        for (k, rk) in rho.iter().enumerate() {
+            let s = shat(&y, k);
+            g -= (mu / s) * rk;
+            h += (mu / (s * s)) * rk * rk.transpose();
+        }
+        let Some(dy) = solve4(&h, &(-g)) else {
+            break;
+        };
+        let dec = -g.dot(&dy);
+        if !dec.is_finite() {
+            break;
+        }
+        if dec / mu < 1e-14 {
+            let yt = y + dy;
+            if inside(&yt) {
+                y = yt;
+            }
+            converged = true;
+            break;
+        }
+        iterations += 1;
+        let f0 = phi(&y);
+        let full = dec / mu < 0.04;
+        let mut t = 1.0;
+        loop {
+            let yt = y + t * dy;
+            let ft = phi(&yt);
+            if ft.is_finite() && (full || ft <= f0 - 0.25 * t * dec) {
+                y = yt;
+                break;
+            }
+            t *= 0.5;
+            if t < 1e-20 {
+                break;
+            }
+        }
+        if t < 1e-20 {
+            converged = dec / mu < 1e-12;
+            break;
+        }
+    }
+    if !converged {
+        return Err(GeometryError::NoConvergence {
+            solver: "central minimum scaling",
+            reason: format!("Newton's method did not converge in {iterations} iterations"),
+        });
+    }
+    let alpha_mu = 1.0 / y[3];
+    let z = Vector4::new(
+        y[0] * alpha_mu + o.x,
+        y[1] * alpha_mu + o.y,
+        y[2] * alpha_mu + o.z,
+        alpha_mu,
+    );
+    let (gradient, hess) = derivatives(rs, centres, &z, mu, Some(1.0 + m * mu), hessian)?;
+    let factor = (-m * mu).exp();
+    Ok(CentralScaling {
+        alpha: factor * alpha_mu,
+        z,
+        gap: alpha_mu - factor * alpha_mu,
+        iterations,
+        gradient: factor * gradient,
+        hessian: hess.map(|h| factor * h),
     })
 }
 
@@ -330,10 +529,15 @@ fn derivatives(
     centres: &[Vector3<f64>; 2],
     z: &Vector4<f64>,
     mu: f64,
+    log_coef: Option<f64>,
     want_hessian: bool,
 ) -> Result<(Grad, Option<Hess>)> {
     let x = Vector3::new(z[0], z[1], z[2]);
     let mut h = Matrix4::zeros();
+    if let Some(c) = log_coef {
+        // f = c ln alpha - mu sum ln s_k: d2 (c ln alpha) / d alpha2.
+        h[(3, 3)] -= c / (z[3] * z[3]);
+    }
     let mut g_theta = SMatrix::<f64, 4, 24>::zeros();
     let mut s_all = Vec::with_capacity(rs.len());
     let mut tau_all: Vec<Grad> = Vec::with_capacity(rs.len());
@@ -405,6 +609,11 @@ fn derivatives(
         hess += (2.0 * mu * c / (s * s * s)) * sh * sh.transpose()
             - (mu / (s * s)) * (shc + shc.transpose() + c * q);
     }
+    if let Some(c) = log_coef {
+        // The third derivative of c ln alpha along the total d alpha / d theta.
+        let al = z[3];
+        hess -= (2.0 * c * v[3] / (al * al * al)) * gradient * gradient.transpose();
+    }
     Ok((gradient, Some(hess)))
 }
 
@@ -472,10 +681,15 @@ mod tests {
                 [0.15, 0.02, 0.01, 0.2, 0.0, 0.1],
             ), // overlapping
         ];
-        for (mu, tol) in [(1e-3, 1e-5), (1e-2, 1e-6)] {
+        for (barrier, mu, tol) in [
+            (Barrier::Absolute, 1e-3, 1e-5),
+            (Barrier::Absolute, 1e-2, 1e-6),
+            (Barrier::Relative, 1e-3, 1e-5),
+            (Barrier::Relative, 1e-2, 1e-6),
+        ] {
             for (qa, qb) in &cases {
                 let (a, b) = (body(&pa, qa), body(&pb, qb));
-                let r = central_scaling(&a, &b, mu, None, true).unwrap();
+                let r = central_scaling_with(&a, &b, mu, barrier, None, true).unwrap();
                 let lp = crate::min_scaling::min_scaling_lp(
                     &pa,
                     &crate::pose::Pose::from_xyz_rpy(qa[0], qa[1], qa[2], qa[3], qa[4], qa[5]),
@@ -489,7 +703,7 @@ mod tests {
                 let t0 = theta(&a, &b);
                 let f = |t: &Grad| {
                     let [a, b] = from_theta(&pa, &pb, t);
-                    central_scaling(&a, &b, mu, None, false).unwrap()
+                    central_scaling_with(&a, &b, mu, barrier, None, false).unwrap()
                 };
                 let hs = r.hessian.unwrap();
                 let scale = hs.amax().max(1.0);
@@ -503,14 +717,14 @@ mod tests {
                     let fd = (fp.alpha - fm.alpha) / (2.0 * e);
                     assert!(
                         (fd - r.gradient[i]).abs() < 1e-6 * r.gradient.amax().max(1.0),
-                        "mu {mu} grad {i}: {fd} vs {}",
+                        "{barrier:?} mu {mu} grad {i}: {fd} vs {}",
                         r.gradient[i]
                     );
                     let fdh = (fp.gradient - fm.gradient) / (2.0 * e);
                     for j in 0..24 {
                         assert!(
                             (fdh[j] - hs[(i, j)]).abs() < tol * scale,
-                            "mu {mu} hess {i},{j}: {} vs {} (scale {scale})",
+                            "{barrier:?} mu {mu} hess {i},{j}: {} vs {} (scale {scale})",
                             fdh[j],
                             hs[(i, j)]
                         );

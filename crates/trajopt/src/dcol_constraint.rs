@@ -19,17 +19,26 @@
 //! situation at a solution) make it a kink in every rotation that tilts
 //! one face, and the solvers oscillate there (measured: "restoration
 //! failed" on all four scenes with the active-set derivatives). The
-//! evaluator therefore uses the LP's *central point* at the fixed barrier
-//! parameter [`DCOL_MU`]: `z_mu = argmin alpha - mu sum_k ln s_k` (`s_k` the
-//! row slacks, `m` rows), an analytic function of the poses, and states
+//! evaluator therefore uses a *central point* of the LP at the fixed
+//! barrier parameter [`DCOL_MU`], an analytic function of the poses. The
+//! default ([`DCOL_BARRIER`], relative) is
+//! `z_mu = argmin (1 + m mu) ln alpha - mu sum_k ln s_k` (`s_k` the row
+//! slacks, `m` rows; the central point of `max ln(1 / alpha)` in the
+//! perspective variables `(x / alpha, 1 / alpha)`, where the LP's rows are
+//! affine), and the constraint is
 //!
 //! ```text
-//!   phi = l (alpha_mu - m mu - 1) >= margin,       alpha_mu - m mu <= alpha* <= alpha_mu
+//!   phi = l (alpha_mu exp(-m mu) - 1) >= margin,       alpha_mu exp(-m mu) <= alpha* <= alpha_mu
 //! ```
 //!
-//! (`m mu` is the duality gap of the central point): `phi >= 0` still
-//! proves that the exact polytopes do not overlap at the knot, and the
-//! scaling is at most `m mu` (1.2 % for two boxes) below the LP's.
+//! (`m mu` is the duality gap of `ln alpha` there): `phi >= 0` still proves
+//! that the exact polytopes do not overlap at the knot. Its slacks are
+//! about `mu alpha bt_k`, so its width in a rotation does not shrink as the
+//! scaling grows; the absolute barrier `min alpha - mu sum ln s_k` (lower
+//! bound `alpha_mu - m mu`, slacks about `mu bt_k`, width `mu / alpha`) is
+//! kept as [`Barrier::Absolute`] (measured: it leaves the book in the
+//! bookend in bookshelf's first round at every `mu` tried, the relative one
+//! solves bookshelf at `mu = 3e-3`).
 //!
 //! **Units.** `l` is the pair's length, the sum of both bodies' inradii
 //! about their centres: two bodies apart along a direction in which their
@@ -55,20 +64,26 @@
 //! ```
 
 use crate::bodies::CollisionBody;
-use mott_geometry::central_scaling::{CentralScaling, ScaledBody, central_scaling};
+use mott_geometry::central_scaling::{Barrier, CentralScaling, ScaledBody, central_scaling_with};
 use mott_kinematics::{Model, Workspace};
 use mott_program::{EvalError, Evaluator};
 use nalgebra::{DMatrix, Matrix3xX, Point3, Vector3, Vector4};
 use std::sync::{Arc, Mutex};
 
 /// The barrier parameter of the minimum-scaling central point (see the
-/// module docs). Chosen by measurement (docs/trajectory.md): with 1e-2 to
-/// 3e-4 freebody, drone and dual_arm solve; 1e-2 is the fastest on the
-/// drone but its lower bound is 12 % of the scaling below the LP for two
-/// boxes (16 mm of clearance on freebody), at 1e-4 the drone fails again
-/// (the kinks come back); 1e-3 keeps the bound within 1.2 % and, with the
-/// length scaling, needs fewer iterations than 3e-4.
-pub const DCOL_MU: f64 = 1e-3;
+/// module docs). Chosen by measurement (docs/trajectory.md). With the
+/// absolute barrier, 1e-2 to 3e-4 solve freebody, drone and dual_arm and
+/// no value solves bookshelf; 1e-3 was its default. With the relative
+/// barrier ([`DCOL_BARRIER`]), 3e-3 solves all four scenes (bookshelf in
+/// 10 rounds); 3e-4, 1e-3, 2e-3, 4e-3, 5e-3 and 1e-2 do not solve
+/// bookshelf, so that success is narrow. The lower bound is `exp(-m mu)`
+/// of the central scaling: 3.5 % below it for two boxes.
+pub const DCOL_MU: f64 = 3e-3;
+
+/// The barrier problem of the central point: the relative barrier, whose
+/// smoothing width in a rotation does not shrink as the scaling grows
+/// (see the module docs).
+pub const DCOL_BARRIER: Barrier = Barrier::Relative;
 
 #[derive(Debug, Clone)]
 struct PairLayout {
@@ -99,6 +114,7 @@ pub struct KnotDcol {
     bodies: Arc<Vec<CollisionBody>>,
     nq: usize,
     mu: f64,
+    barrier: Barrier,
     /// With elastic slacks: inputs `[q, s]`, outputs `l (alpha - 1) + s`.
     elastic: bool,
     pairs: Vec<PairLayout>,
@@ -185,6 +201,7 @@ impl KnotDcol {
             bodies,
             nq,
             mu: DCOL_MU,
+            barrier: DCOL_BARRIER,
             elastic,
             pairs: layouts,
             jac_pattern,
@@ -204,6 +221,19 @@ impl KnotDcol {
         self.mu = mu;
         self.lock().fresh = false;
         Ok(self)
+    }
+
+    /// The same evaluator with the barrier problem `barrier` instead of
+    /// [`DCOL_BARRIER`] (for measurements and tests).
+    pub fn with_barrier(mut self, barrier: Barrier) -> Self {
+        self.barrier = barrier;
+        self.lock().fresh = false;
+        self
+    }
+
+    /// The barrier problem of the central point.
+    pub fn barrier(&self) -> Barrier {
+        self.barrier
     }
 
     /// The barrier parameter of the central point.
@@ -258,7 +288,7 @@ impl KnotDcol {
             }
         };
         let (ba, bb) = (body(layout.a), body(layout.b));
-        central_scaling(&ba, &bb, self.mu, warm, hessian).map_err(|e| {
+        central_scaling_with(&ba, &bb, self.mu, self.barrier, warm, hessian).map_err(|e| {
             EvalError::new(format!(
                 "minimum scaling of `{}`-`{}`: {e}",
                 self.bodies[layout.a].name, self.bodies[layout.b].name

@@ -252,13 +252,22 @@ fn dcol_derivatives_at_parallel_faces() {
     let (c, s) = (0.3f64.cos(), 0.3f64.sin());
     // 0.25 m from the post's axis along its x, at mid height: faces 5 cm apart.
     let (px, py) = (1.0 + 0.25 * c, 0.5 + 0.25 * s);
-    for (elastic, tilt) in [(false, 0.0), (true, 0.0), (false, 1e-4), (true, -3e-3)] {
-        let ev = KnotDcol::with_elastic(m.clone(), bodies.clone(), &pairs, elastic);
+    use mott_geometry::central_scaling::Barrier;
+    for (barrier, elastic, tilt) in
+        [Barrier::Relative, Barrier::Absolute]
+            .into_iter()
+            .flat_map(|b| {
+                [(false, 0.0), (true, 0.0), (false, 1e-4), (true, -3e-3)].map(|(e, t)| (b, e, t))
+            })
+    {
+        let ev = KnotDcol::with_elastic(m.clone(), bodies.clone(), &pairs, elastic)
+            .with_barrier(barrier);
         let mut x = vec![px, py, 0.5, tilt, 0.0, 0.3, 0.1, -0.2, 0.05];
         if elastic {
             x.push(0.02);
         }
-        // A lower bound of the LP's scaling, within the gap m mu (m = 12).
+        // A lower bound of the LP's scaling, within the gap (m = 12):
+        // m mu (absolute), a factor exp(-m mu) (relative).
         let mut y = [0.0];
         ev.eval(&x, &mut y).unwrap();
         let len = ev.pair_length(0).unwrap();
@@ -271,22 +280,26 @@ fn dcol_derivatives_at_parallel_faces() {
             &mott_geometry::Pose::from_xyz_rpy(1.0, 0.5, 0.0, 0.0, 0.0, 0.3),
         )
         .unwrap();
+        let lowest = match barrier {
+            Barrier::Absolute => alpha - 12.0 * ev.mu(),
+            Barrier::Relative => alpha * (-12.0 * ev.mu()).exp(),
+        };
         assert!(
-            phi <= alpha - 1.0 && phi >= alpha - 1.0 - 12.0 * ev.mu(),
-            "{phi} vs {}",
+            phi <= alpha - 1.0 && phi >= lowest - 1.0 - 1e-12,
+            "{barrier:?}: {phi} vs {}",
             alpha - 1.0
         );
         let r = check_derivatives(&ev, &x, &[0.8]).unwrap();
         assert!(
             r.max_jacobian_error < 1e-6,
-            "tilt {tilt}: Jacobian error {} at {:?}",
+            "{barrier:?} tilt {tilt}: Jacobian error {} at {:?}",
             r.max_jacobian_error,
             r.worst_jacobian_entry
         );
         let he = r.max_hessian_error.unwrap();
         assert!(
             he < 1e-5,
-            "tilt {tilt}: Hessian error {he} at {:?}",
+            "{barrier:?} tilt {tilt}: Hessian error {he} at {:?}",
             r.worst_hessian_entry
         );
     }
