@@ -73,8 +73,8 @@ pub struct SolveArgs {
     pub backend: String,
     /// The Hessian of the Lagrangian with `--backend ipopt`: `exact` (the
     /// default) or `limited-memory` (Ipopt's L-BFGS, a quasi-Newton
-    /// Hessian as SNOPT's in the paper; measured: `dcol` solves all four
-    /// scenes so). The interior-point backend has exact Hessians only.
+    /// Hessian as SNOPT's in the paper). The interior-point backend has
+    /// exact Hessians only.
     #[arg(long, value_parser = ["exact", "limited-memory"])]
     pub hessian: Option<String>,
     /// Price of a unit of violated offset in the first round (elastic
