@@ -1089,3 +1089,75 @@ fn pair_reports(scene: &Scene, v: &Verification, phi: &[Vec<f64>]) -> Vec<PairJs
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mott_program::{Solver, SparseMatrix};
+    use nalgebra::DMatrix;
+
+    /// `min (x0 - 1)^2 + (x1 - 2)^2` subject to `x0 + x1 <= 2` and
+    /// `x >= 0`; with `extra`, one more variable and one more row appended
+    /// (as sub-knots extend a trajectory program).
+    fn program(extra: bool) -> MathematicalProgram {
+        let mut prog = MathematicalProgram::new();
+        let x = prog.new_continuous_variables(2, "x");
+        let q = SparseMatrix::from_dense(&DMatrix::from_diagonal_element(2, 2, 2.0)).unwrap();
+        prog.add_quadratic_cost(&q, &[-2.0, -4.0], 5.0, &x).unwrap();
+        let a = SparseMatrix::from_dense(&DMatrix::from_row_slice(1, 2, &[1.0, 1.0])).unwrap();
+        prog.add_linear_constraint(&a, f64::NEG_INFINITY, 2.0, &x)
+            .unwrap();
+        prog.add_bounding_box_constraint(0.0, f64::INFINITY, &x)
+            .unwrap();
+        if extra {
+            let y = prog.new_continuous_variables(1, "y");
+            let b = SparseMatrix::from_dense(&DMatrix::from_row_slice(1, 1, &[1.0])).unwrap();
+            prog.add_linear_constraint(&b, 0.5, f64::INFINITY, &y)
+                .unwrap();
+        }
+        prog
+    }
+
+    #[test]
+    fn warm_start_of_an_extended_program_keeps_the_old_multipliers() {
+        let small = program(false);
+        let r = InteriorPointSolver::new().solve(&small).unwrap();
+        assert!(r.is_success());
+        let old = WarmStart::from_result(&r);
+        // The constraint x0 + x1 <= 2 is active (the unconstrained
+        // minimizer (1, 2) is outside): its multiplier is not zero.
+        assert!(old.constraint_duals.iter().flatten().any(|d| d.abs() > 0.1));
+
+        let big = program(true);
+        let w = extended_warm_start(&big, &r).unwrap().expect("a prefix");
+        assert_eq!(w.bound_lower_duals.len(), big.num_vars());
+        assert_eq!(w.bound_upper_duals.len(), big.num_vars());
+        assert_eq!(w.constraint_duals.len(), big.constraints().len());
+        assert_eq!(
+            &w.constraint_duals[..old.constraint_duals.len()],
+            &old.constraint_duals[..]
+        );
+        assert_eq!(&w.bound_lower_duals[..2], &old.bound_lower_duals[..]);
+        assert_eq!(w.bound_lower_duals[2], 0.0);
+        assert!(
+            w.constraint_duals[old.constraint_duals.len()..]
+                .iter()
+                .flatten()
+                .all(|&d| d == 0.0)
+        );
+        // The warm start is usable: the extended program solves from it.
+        let solved = InteriorPointSolver::new()
+            .with_warm_start(w)
+            .solve(&big)
+            .unwrap();
+        assert!(solved.is_success());
+        assert!((solved.x()[0] - 0.5).abs() < 1e-6 && (solved.x()[1] - 1.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn warm_start_of_a_smaller_program_is_refused() {
+        let r = InteriorPointSolver::new().solve(&program(true)).unwrap();
+        assert!(r.is_success());
+        assert!(extended_warm_start(&program(false), &r).unwrap().is_none());
+    }
+}
