@@ -80,6 +80,23 @@ fn dual_arm_bilevel_is_solved_safely() {
     check_safe(&run(&scene, &options), &scene);
 }
 
+/// The bi-level baseline (the minimum scaling's central point) keeps the
+/// exact boxes apart too: freebody in 2 solves, drone in 3 (measured
+/// 2026-12-15; before the central point it failed with "restoration
+/// failed" on every scene). Bookshelf (10 solves, 15 s) and dual_arm run in
+/// the bench.
+#[test]
+fn freebody_and_drone_dcol_are_solved_safely() {
+    let options = SolveOptions {
+        method: Method::Dcol,
+        ..Default::default()
+    };
+    for name in ["freebody", "drone"] {
+        let scene = load_scene(name).unwrap();
+        check_safe(&run(&scene, &options), &scene);
+    }
+}
+
 /// The book goes down between the bookends with the single-level MOTT
 /// conditions too (7 solves: the continuation stage and 6 rounds).
 #[test]
