@@ -272,65 +272,17 @@ pub fn central_scaling_with(
         return relative(&rs, &centres, mu, warm, hessian);
     }
     let inside = |z: &Vector4<f64>| rs.iter().all(|r| slack(r, &centres, z) > 0.0);
-    let mut z = match warm.filter(|w| inside(w)) {
+    let z = match warm.filter(|w| inside(w)) {
         Some(w) => *w,
         None => start(&rs, &centres, gap),
     };
-    if !inside(&z) {
-        return Err(GeometryError::NoConvergence {
-            solver: "central minimum scaling",
-            reason: "no strictly feasible start".into(),
-        });
-    }
-    let mut iterations = 0;
-    let mut converged = false;
-    while iterations < MAX_NEWTON {
-        let (g, h) = grad_hess(&rs, &centres, &z, mu);
-        let Some(dz) = solve4(&h, &(-g)) else {
-            break;
-        };
-        let dec = -g.dot(&dz); // lambda^2 (of f, not f / mu)
-        if !(dec.is_finite()) {
-            break;
-        }
-        if dec / mu < 1e-14 {
-            // Quadratic convergence: after this full step the decrement
-            // is at rounding level (its square).
-            let zt = z + dz;
-            if inside(&zt) {
-                z = zt;
-            }
-            converged = true;
-            break;
-        }
-        iterations += 1;
-        let f0 = objective(&rs, &centres, &z, mu);
-        let mut t = 1.0;
-        let full = dec / mu < 0.04; // lambda_sc < 0.2: the full step stays inside
-        loop {
-            let zt = z + t * dz;
-            let ft = objective(&rs, &centres, &zt, mu);
-            if ft.is_finite() && (full || ft <= f0 - 0.25 * t * dec) {
-                z = zt;
-                break;
-            }
-            t *= 0.5;
-            if t < 1e-20 {
-                break;
-            }
-        }
-        if t < 1e-20 {
-            // No decrease possible: at rounding level of the optimum.
-            converged = dec / mu < 1e-12;
-            break;
-        }
-    }
-    if !converged {
-        return Err(GeometryError::NoConvergence {
-            solver: "central minimum scaling",
-            reason: format!("Newton's method did not converge in {iterations} iterations"),
-        });
-    }
+    let (z, iterations) = damped_newton(
+        z,
+        mu,
+        inside,
+        |z| objective(&rs, &centres, z, mu),
+        |z| grad_hess(&rs, &centres, z, mu),
+    )?;
     let (gradient, hess) = derivatives(&rs, &centres, &z, mu, None, hessian)?;
     Ok(CentralScaling {
         alpha: z[3] - gap,
@@ -381,7 +333,7 @@ fn relative(
         let x = Vector3::new(z[0], z[1], z[2]) - o;
         Vector4::new(x.x / z[3], x.y / z[3], x.z / z[3], 1.0 / z[3])
     };
-    let mut y = match warm.filter(|w| w[3] > 0.0).map(to_y).filter(inside) {
+    let y = match warm.filter(|w| w[3] > 0.0).map(to_y).filter(inside) {
         Some(y) => y,
         None => {
             let mut z = start(rs, centres, m * mu);
@@ -389,65 +341,17 @@ fn relative(
             to_y(&z)
         }
     };
-    if !inside(&y) {
-        return Err(GeometryError::NoConvergence {
-            solver: "central minimum scaling",
-            reason: "no strictly feasible start".into(),
-        });
-    }
-    let mut iterations = 0;
-    let mut converged = false;
-    while iterations < MAX_NEWTON {
+    let (y, iterations) = damped_newton(y, mu, inside, phi, |y| {
         let mut g = Vector4::new(0.0, 0.0, 0.0, -1.0 / y[3]);
         let mut h = Matrix4::zeros();
         h[(3, 3)] = 1.0 / (y[3] * y[3]);
         for (k, rk) in rho.iter().enumerate() {
-            let s = shat(&y, k);
+            let s = shat(y, k);
             g -= (mu / s) * rk;
             h += (mu / (s * s)) * rk * rk.transpose();
         }
-        let Some(dy) = solve4(&h, &(-g)) else {
-            break;
-        };
-        let dec = -g.dot(&dy);
-        if !dec.is_finite() {
-            break;
-        }
-        if dec / mu < 1e-14 {
-            let yt = y + dy;
-            if inside(&yt) {
-                y = yt;
-            }
-            converged = true;
-            break;
-        }
-        iterations += 1;
-        let f0 = phi(&y);
-        let full = dec / mu < 0.04;
-        let mut t = 1.0;
-        loop {
-            let yt = y + t * dy;
-            let ft = phi(&yt);
-            if ft.is_finite() && (full || ft <= f0 - 0.25 * t * dec) {
-                y = yt;
-                break;
-            }
-            t *= 0.5;
-            if t < 1e-20 {
-                break;
-            }
-        }
-        if t < 1e-20 {
-            converged = dec / mu < 1e-12;
-            break;
-        }
-    }
-    if !converged {
-        return Err(GeometryError::NoConvergence {
-            solver: "central minimum scaling",
-            reason: format!("Newton's method did not converge in {iterations} iterations"),
-        });
-    }
+        (g, h)
+    })?;
     let alpha_mu = 1.0 / y[3];
     let z = Vector4::new(
         y[0] * alpha_mu + o.x,
@@ -465,6 +369,77 @@ fn relative(
         gradient: factor * gradient,
         hessian: hess.map(|h| factor * h),
     })
+}
+
+/// Damped Newton's method on a barrier objective `f` (self-concordant
+/// after division by `mu`) from the strictly feasible `x`: the Newton
+/// step of `grad_hess` (gradient and Hessian of `f`), a full step while
+/// the self-concordant decrement `lambda^2 / mu` is below 0.04 (it stays
+/// inside), else Armijo backtracking on `f` (infinite outside); once the
+/// decrement is below `1e-14`, one more full step (quadratic convergence:
+/// the decrement after it is at rounding level). Returns the point and
+/// the Newton iterations.
+fn damped_newton(
+    mut x: Vector4<f64>,
+    mu: f64,
+    inside: impl Fn(&Vector4<f64>) -> bool,
+    f: impl Fn(&Vector4<f64>) -> f64,
+    grad_hess: impl Fn(&Vector4<f64>) -> (Vector4<f64>, Matrix4<f64>),
+) -> Result<(Vector4<f64>, usize)> {
+    if !inside(&x) {
+        return Err(GeometryError::NoConvergence {
+            solver: "central minimum scaling",
+            reason: "no strictly feasible start".into(),
+        });
+    }
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < MAX_NEWTON {
+        let (g, h) = grad_hess(&x);
+        let Some(dx) = solve4(&h, &(-g)) else {
+            break;
+        };
+        let dec = -g.dot(&dx); // lambda^2 (of f, not f / mu)
+        if !dec.is_finite() {
+            break;
+        }
+        if dec / mu < 1e-14 {
+            let xt = x + dx;
+            if inside(&xt) {
+                x = xt;
+            }
+            converged = true;
+            break;
+        }
+        iterations += 1;
+        let f0 = f(&x);
+        let full = dec / mu < 0.04; // lambda_sc < 0.2: the full step stays inside
+        let mut t = 1.0;
+        loop {
+            let xt = x + t * dx;
+            let ft = f(&xt);
+            if ft.is_finite() && (full || ft <= f0 - 0.25 * t * dec) {
+                x = xt;
+                break;
+            }
+            t *= 0.5;
+            if t < 1e-20 {
+                break;
+            }
+        }
+        if t < 1e-20 {
+            // No decrease possible: at rounding level of the optimum.
+            converged = dec / mu < 1e-12;
+            break;
+        }
+    }
+    if !converged {
+        return Err(GeometryError::NoConvergence {
+            solver: "central minimum scaling",
+            reason: format!("Newton's method did not converge in {iterations} iterations"),
+        });
+    }
+    Ok((x, iterations))
 }
 
 /// A strictly feasible start: the LP vertex with `alpha` raised by `gap`,
