@@ -495,20 +495,25 @@ pub fn solve(
         options.curvature_floor,
         options.outer_sets,
     )?);
+    // The program on the scene's bodies with these margins, start and
+    // sub-knots (the first solve, a retry, a round with new sub-knots).
+    let build = |margins: &[Vec<f64>], guess: Option<&[Vec<f64>]>, subknots: &[SubKnot]| {
+        TrajectoryProgram::build(
+            scene,
+            &model,
+            &bodies,
+            &ProgramSpec {
+                method: options.method,
+                margins,
+                elastic: options.elastic,
+                guess,
+                subknots,
+            },
+        )
+    };
     let mut subknots: Vec<SubKnot> = Vec::new();
     let mut seen = vec![vec![0.0; t_len.saturating_sub(1)]; np];
-    let mut tp = TrajectoryProgram::build(
-        scene,
-        &model,
-        &bodies,
-        &ProgramSpec {
-            method: options.method,
-            margins: &margins,
-            elastic: options.elastic,
-            guess: guess.as_deref(),
-            subknots: &subknots,
-        },
-    )?;
+    let mut tp = build(&margins, guess.as_deref(), &subknots)?;
     // The first solve with the scene's bodies has the continuation's
     // structure: it starts from the continuation's multipliers too.
     // Measured: dual_arm's failed after 1000 iterations from the
@@ -554,18 +559,7 @@ pub fn solve(
         };
         let (round, result) = match retry_from {
             Some(start) => {
-                tp = TrajectoryProgram::build(
-                    scene,
-                    &model,
-                    &bodies,
-                    &ProgramSpec {
-                        method: options.method,
-                        margins: &margins,
-                        elastic: options.elastic,
-                        guess: start,
-                        subknots: &subknots,
-                    },
-                )?;
+                tp = build(&margins, start, &subknots)?;
                 let round = rounds;
                 rounds += 1;
                 let retry = run_round(
@@ -641,18 +635,7 @@ pub fn solve(
         if added {
             // New constraints: a new program, started at this trajectory
             // (its MOTT unknowns re-solved there), hard from the start.
-            tp = TrajectoryProgram::build(
-                scene,
-                &model,
-                &bodies,
-                &ProgramSpec {
-                    method: options.method,
-                    margins: &margins,
-                    elastic: options.elastic,
-                    guess: Some(&trajectory),
-                    subknots: &subknots,
-                },
-            )?;
+            tp = build(&margins, Some(&trajectory), &subknots)?;
             tp.set_hard(true)?;
             // The old program is a prefix of the new one: start the old
             // variables and multipliers where the last round left them.
