@@ -5,7 +5,7 @@
 use mott_geometry::{Polytope, SmoothPolytope, Smoothing};
 use mott_kinematics::{Collision, JointSpec, Limits, Model, ModelBuilder, Transform};
 use mott_program::Evaluator;
-use mott_program::derivative_check::check_derivatives;
+use mott_program::derivative_check::{DerivativeReport, check_derivatives};
 use mott_trajopt::bodies::BodyShape;
 use mott_trajopt::{CollisionBody, KnotMott, MottForm};
 use nalgebra::Vector3;
@@ -165,15 +165,7 @@ fn check(form: MottForm, smoothing: Smoothing) {
             .map(|k| ((k * 7 + seed as usize) % 11) as f64 / 5.0 - 1.0)
             .collect();
         let r = check_derivatives(&ev, &x, &lambda).unwrap();
-        assert!(
-            r.max_jacobian_error < 1e-6,
-            "{form:?} {smoothing:?} seed {seed}: Jacobian error {} at {:?}: {} vs {}",
-            r.max_jacobian_error,
-            r.worst_jacobian_entry,
-            r.jacobian[r.worst_jacobian_entry],
-            r.jacobian_fd[r.worst_jacobian_entry]
-        );
-        let he = r.max_hessian_error.unwrap();
+        let what = format!("{form:?} {smoothing:?} seed {seed}");
         // The unit normal of the literal form is the most curved function
         // here: its Richardson-extrapolated differences agree to ~2e-6 (and
         // converge to the analytic value as the step shrinks).
@@ -182,12 +174,28 @@ fn check(form: MottForm, smoothing: Smoothing) {
         } else {
             1e-6
         };
-        assert!(
-            he < tol,
-            "{form:?} {smoothing:?} seed {seed}: Hessian error {he} at {:?}",
-            r.worst_hessian_entry
-        );
+        assert_derivatives(&r, 1e-6, tol, &what);
     }
+}
+
+/// Asserts that a derivative check passed: the Jacobian's largest error
+/// below `jac_tol`, the Hessian's (which must have been checked) below
+/// `hess_tol`; `what` names the case in the failure message.
+fn assert_derivatives(r: &DerivativeReport, jac_tol: f64, hess_tol: f64, what: &str) {
+    let j = r.worst_jacobian_entry;
+    assert!(
+        r.max_jacobian_error < jac_tol,
+        "{what}: Jacobian error {} at {j:?}: {} vs {}",
+        r.max_jacobian_error,
+        r.jacobian[j],
+        r.jacobian_fd[j]
+    );
+    let he = r.max_hessian_error.expect("the Hessian was checked");
+    assert!(
+        he < hess_tol,
+        "{what}: Hessian error {he} at {:?}",
+        r.worst_hessian_entry
+    );
 }
 
 #[test]
@@ -223,18 +231,7 @@ fn dcol_derivatives() {
         );
         let lambda: Vec<f64> = (0..pairs.len()).map(|k| 0.5 + k as f64 * 0.3).collect();
         let r = check_derivatives(&ev, &x[..ev.num_inputs()], &lambda).unwrap();
-        assert!(
-            r.max_jacobian_error < 1e-6,
-            "seed {seed}: {:?} {}",
-            r.worst_jacobian_entry,
-            r.max_jacobian_error
-        );
-        let he = r.max_hessian_error.unwrap();
-        assert!(
-            he < 1e-5,
-            "seed {seed}: Hessian error {he} at {:?}",
-            r.worst_hessian_entry
-        );
+        assert_derivatives(&r, 1e-6, 1e-5, &format!("seed {seed}"));
     }
 }
 
@@ -290,18 +287,7 @@ fn dcol_derivatives_at_parallel_faces() {
             alpha - 1.0
         );
         let r = check_derivatives(&ev, &x, &[0.8]).unwrap();
-        assert!(
-            r.max_jacobian_error < 1e-6,
-            "{barrier:?} tilt {tilt}: Jacobian error {} at {:?}",
-            r.max_jacobian_error,
-            r.worst_jacobian_entry
-        );
-        let he = r.max_hessian_error.unwrap();
-        assert!(
-            he < 1e-5,
-            "{barrier:?} tilt {tilt}: Hessian error {he} at {:?}",
-            r.worst_hessian_entry
-        );
+        assert_derivatives(&r, 1e-6, 1e-5, &format!("{barrier:?} tilt {tilt}"));
     }
     assert!(
         KnotDcol::new(m.clone(), bodies.clone(), &pairs)
@@ -337,18 +323,7 @@ fn reduced_mott_derivatives() {
         x.extend([0.01, 0.02, 0.03]);
         let lambda = [1.3, -0.7, 0.4];
         let r = check_derivatives(&ev, &x, &lambda).unwrap();
-        assert!(
-            r.max_jacobian_error < 1e-6,
-            "Jacobian error {} at {:?}",
-            r.max_jacobian_error,
-            r.worst_jacobian_entry
-        );
-        let he = r.max_hessian_error.unwrap();
-        assert!(
-            he < 1e-5,
-            "Hessian error {he} at {:?}",
-            r.worst_hessian_entry
-        );
+        assert_derivatives(&r, 1e-6, 1e-5, "bi-level MOTT offsets");
     }
 }
 
@@ -410,12 +385,6 @@ fn interpolated_derivatives() {
             .map(|k| 0.5 + 0.1 * k as f64)
             .collect();
         let r = check_derivatives(&ev, &x, &lambda).unwrap();
-        assert!(r.max_jacobian_error < 1e-6, "{}", r.max_jacobian_error);
-        assert!(
-            r.max_hessian_error.unwrap() < 1e-5,
-            "{:?} at {:?}",
-            r.max_hessian_error,
-            r.worst_hessian_entry
-        );
+        assert_derivatives(&r, 1e-6, 1e-5, "interpolated knot evaluator");
     }
 }
