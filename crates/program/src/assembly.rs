@@ -15,9 +15,27 @@
 //! The evaluations ([`Assembly::objective`], [`Assembly::constraints`],
 //! [`Assembly::jacobian_values`], [`Assembly::hessian_values`], ...) then
 //! gather each binding's variables, call its evaluator, check the output is
-//! finite and scatter-add into the global arrays, without allocating. A
+//! finite and scatter-add into the global arrays, without allocating
+//! (but for rayon's job of an evaluation on two threads, below). A
 //! panic in an evaluator is caught here and reported with the binding's
 //! name, so it never reaches a solver's C code.
+//!
+//! # Evaluation on two threads
+//!
+//! A constraint evaluation (values, Jacobian or Hessian) may be split in
+//! two halves of about equal work (local Jacobian and Hessian entries):
+//! the calling thread evaluates the first, a job on rayon's pool the
+//! second, each binding into its own buffers; then the buffers are added
+//! into the global arrays in binding order, as a sequential evaluation
+//! adds them, so the sums, and the solver's iterates, are bitwise the
+//! same, and a failure is that of the first failing binding in binding
+//! order. An evaluation is split when the program allows it
+//! ([`MathematicalProgram::set_parallel_evaluation`]), rayon's pool has two
+//! threads or more, and the last evaluation of the same kind took,
+//! sequentially, at least [`PARALLEL_MIN_TIME`] (for a split one: twice
+//! the calling thread's half), because handing work to a sleeping pool
+//! thread costs tens of microseconds. Costs are evaluated sequentially (a
+//! trajectory's are few and linear or quadratic).
 
 use crate::evaluator::EvalError;
 use crate::program::{ConstraintTerm, CostTerm, MathematicalProgram};
@@ -149,6 +167,67 @@ struct ConstraintSlot {
     hess_map: Vec<(usize, f64)>,
 }
 
+/// A constraint binding's buffers: its own in an evaluation on two threads
+/// (module docs), or the one shared by every binding in a sequential one.
+struct Scratch {
+    /// The binding's inputs, gathered from `x`.
+    x: Vec<f64>,
+    /// Its multipliers (Hessian evaluations).
+    lambda: Vec<f64>,
+    /// Its local values: rows, Jacobian or Hessian entries.
+    out: Vec<f64>,
+    /// The Hessian was evaluated (it is skipped when all the binding's
+    /// multipliers are zero).
+    evaluated: bool,
+    /// The failure of the last evaluation, if any.
+    failure: Option<EvalFailure>,
+}
+
+/// Sequential duration of an evaluation from which the next one of the
+/// same kind is split between two threads (module docs). Measured on this
+/// project's 2-core KVM guest: waking a pool thread costs about 50 us, so a
+/// split bookshelf value evaluation (about 50 us sequentially) took 80 us,
+/// a bookshelf Hessian went from 175 to 135 us and a dual-arm one from
+/// 1.0 to 0.7 ms.
+pub const PARALLEL_MIN_TIME: Duration = Duration::from_micros(200);
+
+/// Runs `each` on every constraint slot with its scratch, the slots from
+/// `half` on in a job on rayon's pool while the calling thread does the
+/// others. Returns the sequential duration, estimated as twice the calling
+/// thread's half (the halves have about equal work).
+fn for_each_slot(
+    half: usize,
+    slots: &[ConstraintSlot],
+    scratch: &mut [Scratch],
+    each: impl Fn(&ConstraintSlot, &mut Scratch) + Sync,
+) -> Duration {
+    let started = Instant::now();
+    let (first, second) = slots.split_at(half);
+    let (first_sc, second_sc) = scratch.split_at_mut(half);
+    let each = &each;
+    let mut own = Duration::ZERO;
+    rayon::in_place_scope(|scope| {
+        scope.spawn(move |_| {
+            for (slot, sc) in second.iter().zip(second_sc) {
+                each(slot, sc);
+            }
+        });
+        for (slot, sc) in first.iter().zip(first_sc) {
+            each(slot, sc);
+        }
+        own = started.elapsed();
+    });
+    2 * own
+}
+
+/// The first failure, in binding order, of the slots' last evaluation.
+fn first_failure(scratch: &mut [Scratch]) -> Result<(), EvalFailure> {
+    match scratch.iter_mut().find_map(|sc| sc.failure.take()) {
+        Some(f) => Err(f),
+        None => Ok(()),
+    }
+}
+
 /// Time and number of calls spent in evaluations.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EvalStats {
@@ -190,11 +269,48 @@ pub struct Assembly<'p> {
     pub missing_hessian: Option<String>,
     costs: Vec<CostSlot>,
     constraints: Vec<ConstraintSlot>,
+    /// One per entry of `constraints`, for the evaluations split between
+    /// two threads.
+    scratch: Vec<Scratch>,
+    /// The one scratch of the sequential evaluations, as large as the
+    /// largest slot's.
+    shared: Scratch,
+    /// Where the second thread's half of `constraints` starts (`None`:
+    /// always sequential).
+    split: Option<usize>,
+    /// Per kind of constraint evaluation (values, Jacobian, Hessian): the
+    /// sequential duration of the last one (module docs).
+    last: [Duration; 3],
+    /// The sequential duration from which an evaluation is split.
+    threshold: Duration,
     x_local: Vec<f64>,
     y_local: Vec<f64>,
-    lambda_local: Vec<f64>,
     /// Statistics of the evaluations done so far.
     pub stats: EvalStats,
+}
+
+/// Where the constraint slots may be split between two threads: the first
+/// slot of the second half of the work (local Jacobian and Hessian entries
+/// of the generic bindings), or `None` when the evaluations are always
+/// sequential (module docs).
+fn two_thread_split(prog: &MathematicalProgram, slots: &[ConstraintSlot]) -> Option<usize> {
+    let work = |slot: &ConstraintSlot| match prog.constraints[slot.binding].term {
+        ConstraintTerm::Generic(_) => slot.jac_map.len() + slot.hess_map.len(),
+        _ => 0,
+    };
+    let total: usize = slots.iter().map(work).sum();
+    if !prog.parallel_evaluation() || total == 0 || rayon::current_num_threads() < 2 {
+        return None;
+    }
+    let mut done = 0;
+    slots
+        .iter()
+        .position(|slot| {
+            done += work(slot);
+            2 * done >= total
+        })
+        .map(|k| k + 1)
+        .filter(|&k| k < slots.len())
 }
 
 /// Sorted, deduplicated pattern and the slot of each requested entry.
@@ -377,6 +493,29 @@ impl<'p> Assembly<'p> {
             })
             .collect::<Vec<_>>();
         let max_local = max_local.max(max_in).max(max_out);
+        let scratch: Vec<Scratch> = constraints
+            .iter()
+            .map(|slot: &ConstraintSlot| {
+                let con = &prog.constraints[slot.binding];
+                let generic = matches!(con.term, ConstraintTerm::Generic(_));
+                Scratch {
+                    x: vec![0.0; con.vars.len()],
+                    lambda: vec![0.0; if generic { slot.rows } else { 0 }],
+                    out: vec![0.0; slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len())],
+                    evaluated: false,
+                    failure: None,
+                }
+            })
+            .collect();
+        let largest = |len: fn(&Scratch) -> usize| scratch.iter().map(len).max().unwrap_or(0);
+        let shared = Scratch {
+            x: vec![0.0; largest(|s| s.x.len())],
+            lambda: vec![0.0; largest(|s| s.lambda.len())],
+            out: vec![0.0; largest(|s| s.out.len())],
+            evaluated: false,
+            failure: None,
+        };
+        let split = two_thread_split(prog, &constraints);
         Self {
             prog,
             n,
@@ -393,9 +532,13 @@ impl<'p> Assembly<'p> {
             missing_hessian,
             costs,
             constraints,
+            scratch,
+            shared,
+            split,
+            last: [Duration::ZERO; 3],
+            threshold: PARALLEL_MIN_TIME,
             x_local: vec![0.0; max_in],
             y_local: vec![0.0; max_local],
-            lambda_local: vec![0.0; max_out],
             stats: EvalStats::default(),
         }
     }
@@ -403,6 +546,28 @@ impl<'p> Assembly<'p> {
     /// The program assembled.
     pub fn program(&self) -> &'p MathematicalProgram {
         self.prog
+    }
+
+    /// True when the constraint evaluations may be split between two
+    /// threads (module docs, "Evaluation on two threads"); they are when
+    /// they take long enough.
+    pub fn evaluates_on_two_threads(&self) -> bool {
+        self.split.is_some()
+    }
+
+    /// Sets the sequential duration from which a constraint evaluation is
+    /// split between two threads (default [`PARALLEL_MIN_TIME`]; zero
+    /// splits every one, as the tests do). Without effect when
+    /// [`Assembly::evaluates_on_two_threads`] is false.
+    pub fn with_parallel_threshold(mut self, threshold: Duration) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    /// Where the next constraint evaluation of `kind` (0 values, 1
+    /// Jacobian, 2 Hessian) splits the slots, if it does.
+    fn split_for(&self, kind: usize) -> Option<usize> {
+        self.split.filter(|_| self.last[kind] >= self.threshold)
     }
 
     /// Number of Jacobian nonzeros.
@@ -506,20 +671,63 @@ impl<'p> Assembly<'p> {
         })
     }
 
+    /// One constraint evaluation of `kind` (0 values, 1 Jacobian, 2
+    /// Hessian): `eval` fills a slot's scratch (its local values, and
+    /// `evaluated`) or fails, `add` adds a filled scratch into the global
+    /// arrays. Sequentially, each slot is evaluated into one shared scratch
+    /// and added at once; split between two threads (module docs), every
+    /// slot first fills its own scratch, then all are added in binding
+    /// order. Either way the additions, and the failure reported, are the
+    /// same.
+    fn constraint_pass(
+        &mut self,
+        kind: usize,
+        eval: impl Fn(&ConstraintSlot, &mut Scratch) -> Result<(), EvalFailure> + Sync,
+        mut add: impl FnMut(&ConstraintSlot, &Scratch),
+    ) -> Result<(), EvalFailure> {
+        match self.split_for(kind) {
+            None => {
+                let started = Instant::now();
+                for slot in &self.constraints {
+                    eval(slot, &mut self.shared)?;
+                    add(slot, &self.shared);
+                }
+                self.last[kind] = started.elapsed();
+            }
+            Some(half) => {
+                self.last[kind] =
+                    for_each_slot(half, &self.constraints, &mut self.scratch, |slot, sc| {
+                        sc.failure = eval(slot, sc).err();
+                    });
+                first_failure(&mut self.scratch)?;
+                for (slot, sc) in self.constraints.iter().zip(&self.scratch) {
+                    add(slot, sc);
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// `g(x)`, every constraint row, written into `g` (length `m`).
     pub fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalFailure> {
         self.timed(2, |s| {
-            for slot in &s.constraints {
-                let con = &s.prog.constraints[slot.binding];
-                let nv = con.vars.len();
-                Self::gather(&mut s.x_local[..nv], &con.vars, x);
-                let xl = &s.x_local[..nv];
-                let out = &mut g[slot.row_offset..slot.row_offset + slot.rows];
-                guarded(&con.name, EvalStage::ConstraintValue, out, |o| {
-                    crate::program::eval_constraint_term(&con.term, xl, o)
-                })?;
-            }
-            Ok(())
+            let prog = s.prog;
+            s.constraint_pass(
+                0,
+                |slot, sc| {
+                    let con = &prog.constraints[slot.binding];
+                    let nv = con.vars.len();
+                    Self::gather(&mut sc.x[..nv], &con.vars, x);
+                    let (xl, out) = (&sc.x[..nv], &mut sc.out[..slot.rows]);
+                    guarded(&con.name, EvalStage::ConstraintValue, out, |o| {
+                        crate::program::eval_constraint_term(&con.term, xl, o)
+                    })
+                },
+                |slot, sc| {
+                    g[slot.row_offset..slot.row_offset + slot.rows]
+                        .copy_from_slice(&sc.out[..slot.rows]);
+                },
+            )
         })
     }
 
@@ -527,31 +735,36 @@ impl<'p> Assembly<'p> {
     /// `jac_cols`).
     pub fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalFailure> {
         self.timed(3, |s| {
+            let prog = s.prog;
             values.iter_mut().for_each(|v| *v = 0.0);
-            for slot in &s.constraints {
-                let con = &s.prog.constraints[slot.binding];
-                match &con.term {
+            s.constraint_pass(
+                1,
+                |slot, sc| {
+                    let con = &prog.constraints[slot.binding];
+                    if let ConstraintTerm::Generic(f) = &con.term {
+                        let nv = con.vars.len();
+                        Self::gather(&mut sc.x[..nv], &con.vars, x);
+                        let (xl, out) = (&sc.x[..nv], &mut sc.out[..slot.jac_map.len()]);
+                        guarded(&con.name, EvalStage::ConstraintJacobian, out, |o| {
+                            f.jacobian(xl, o)
+                        })?;
+                    }
+                    Ok(())
+                },
+                |slot, sc| match &prog.constraints[slot.binding].term {
                     ConstraintTerm::BoundingBox => {}
                     ConstraintTerm::Linear { a } => {
                         for (&k, &(_, _, v)) in slot.jac_map.iter().zip(a.entries()) {
                             values[k] += v;
                         }
                     }
-                    ConstraintTerm::Generic(f) => {
-                        let nv = con.vars.len();
-                        Self::gather(&mut s.x_local[..nv], &con.vars, x);
-                        let xl = &s.x_local[..nv];
-                        let out = &mut s.y_local[..slot.jac_map.len()];
-                        guarded(&con.name, EvalStage::ConstraintJacobian, out, |o| {
-                            f.jacobian(xl, o)
-                        })?;
-                        for (&k, &v) in slot.jac_map.iter().zip(out.iter()) {
+                    ConstraintTerm::Generic(_) => {
+                        for (&k, &v) in slot.jac_map.iter().zip(&sc.out) {
                             values[k] += v;
                         }
                     }
-                }
-            }
-            Ok(())
+                },
+            )
         })
     }
 
@@ -593,28 +806,38 @@ impl<'p> Assembly<'p> {
                     }
                 }
             }
-            for slot in &s.constraints {
-                let con = &s.prog.constraints[slot.binding];
-                let ConstraintTerm::Generic(f) = &con.term else {
-                    continue;
-                };
-                let lam = &lambda[slot.row_offset..slot.row_offset + slot.rows];
-                if lam.iter().all(|&l| l == 0.0) {
-                    continue;
-                }
-                let nv = con.vars.len();
-                Self::gather(&mut s.x_local[..nv], &con.vars, x);
-                s.lambda_local[..slot.rows].copy_from_slice(lam);
-                let (xl, ll) = (&s.x_local[..nv], &s.lambda_local[..slot.rows]);
-                let out = &mut s.y_local[..slot.hess_map.len()];
-                guarded(&con.name, EvalStage::ConstraintHessian, out, |o| {
-                    f.hessian(xl, ll, o)
-                })?;
-                for (&(k, mult), &v) in slot.hess_map.iter().zip(out.iter()) {
-                    values[k] += mult * v;
-                }
-            }
-            Ok(())
+            let prog = s.prog;
+            s.constraint_pass(
+                2,
+                |slot, sc| {
+                    let con = &prog.constraints[slot.binding];
+                    sc.evaluated = false;
+                    let ConstraintTerm::Generic(f) = &con.term else {
+                        return Ok(());
+                    };
+                    let lam = &lambda[slot.row_offset..slot.row_offset + slot.rows];
+                    if lam.iter().all(|&l| l == 0.0) {
+                        return Ok(());
+                    }
+                    let nv = con.vars.len();
+                    Self::gather(&mut sc.x[..nv], &con.vars, x);
+                    sc.lambda[..slot.rows].copy_from_slice(lam);
+                    let (xl, ll) = (&sc.x[..nv], &sc.lambda[..slot.rows]);
+                    let out = &mut sc.out[..slot.hess_map.len()];
+                    guarded(&con.name, EvalStage::ConstraintHessian, out, |o| {
+                        f.hessian(xl, ll, o)
+                    })?;
+                    sc.evaluated = true;
+                    Ok(())
+                },
+                |slot, sc| {
+                    if sc.evaluated {
+                        for (&(k, mult), &v) in slot.hess_map.iter().zip(&sc.out) {
+                            values[k] += mult * v;
+                        }
+                    }
+                },
+            )
         })
     }
 

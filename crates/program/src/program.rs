@@ -177,6 +177,7 @@ pub struct MathematicalProgram {
     pub(crate) costs: Vec<Cost>,
     pub(crate) constraints: Vec<Constraint>,
     options: SolverOptions,
+    parallel_evaluation: bool,
 }
 
 impl Default for MathematicalProgram {
@@ -219,6 +220,7 @@ impl MathematicalProgram {
             costs: Vec::new(),
             constraints: Vec::new(),
             options: SolverOptions::default(),
+            parallel_evaluation: true,
         }
     }
 
@@ -603,6 +605,24 @@ impl MathematicalProgram {
     /// The options set for a solver, in the order they were set.
     pub fn solver_options(&self, solver: SolverId) -> &[(String, OptionValue)] {
         self.options.get(solver)
+    }
+
+    /// Lets the solvers evaluate the constraint bindings on two threads
+    /// (the default: `true`): the calling thread and one of rayon's pool.
+    /// The values are bitwise those of a sequential evaluation (each
+    /// binding writes its own buffer and the global sums are taken in
+    /// binding order), so this changes speed only. Programs with little
+    /// work per evaluation are evaluated sequentially anyway (see
+    /// [`crate::assembly`]); so is every program when rayon's pool has one
+    /// thread (`RAYON_NUM_THREADS=1`).
+    pub fn set_parallel_evaluation(&mut self, on: bool) {
+        self.parallel_evaluation = on;
+    }
+
+    /// Whether the constraint bindings may be evaluated on two threads
+    /// ([`MathematicalProgram::set_parallel_evaluation`]).
+    pub fn parallel_evaluation(&self) -> bool {
+        self.parallel_evaluation
     }
 
     // ----- evaluation --------------------------------------------------------
