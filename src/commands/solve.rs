@@ -93,6 +93,11 @@ pub struct SolveArgs {
     /// for the bi-level methods).
     #[arg(long, value_delimiter = ',')]
     pub continuation: Vec<String>,
+    /// Evaluate the constraints on the calling thread only (by default a
+    /// long evaluation is split with a second thread; the iterates are the
+    /// same).
+    #[arg(long)]
+    pub sequential: bool,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -178,6 +183,7 @@ impl SolveArgs {
             options.curvature_floor = f;
         }
         options.outer_sets = self.outer;
+        options.parallel_evaluation = !self.sequential;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()

@@ -161,6 +161,9 @@ pub(crate) struct ProgramSpec<'a> {
     pub guess: Option<&'a [Vec<f64>]>,
     /// Collision constraints between knots.
     pub subknots: &'a [SubKnot],
+    /// Let the solvers evaluate the constraints on two threads
+    /// ([`MathematicalProgram::set_parallel_evaluation`]).
+    pub parallel_evaluation: bool,
 }
 
 /// A built trajectory program.
@@ -232,9 +235,11 @@ impl TrajectoryProgram {
             elastic,
             guess,
             subknots,
+            parallel_evaluation,
         } = *spec;
         let (t_len, nq) = (scene.knots, scene.num_variables());
         let mut prog = MathematicalProgram::new();
+        prog.set_parallel_evaluation(parallel_evaluation);
         let q = prog.new_continuous_variables_matrix(t_len, nq, "q");
         let all = q.as_vector().clone();
 

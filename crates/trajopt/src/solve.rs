@@ -205,6 +205,10 @@ pub struct SolveOptions {
     pub ipopt: IpoptSettings,
     /// Further Ipopt options by name, applied last.
     pub ipopt_options: Vec<(String, OptionValue)>,
+    /// Let the solvers evaluate the constraints on two threads when the
+    /// evaluations are long enough (default `true`; the iterates are the
+    /// same either way: `MathematicalProgram::set_parallel_evaluation`).
+    pub parallel_evaluation: bool,
 }
 
 impl Default for SolveOptions {
@@ -246,6 +250,7 @@ impl Default for SolveOptions {
                 ("constr_mult_init_max".into(), 0.0.into()),
                 ("acceptable_tol".into(), 1e-2.into()),
             ],
+            parallel_evaluation: true,
         }
     }
 }
@@ -473,6 +478,7 @@ pub fn solve(
                 elastic: options.elastic,
                 guess: guess.as_deref(),
                 subknots: &[],
+                parallel_evaluation: options.parallel_evaluation,
             },
         )?;
         let r = run_round(
@@ -508,6 +514,7 @@ pub fn solve(
                 elastic: options.elastic,
                 guess,
                 subknots,
+                parallel_evaluation: options.parallel_evaluation,
             },
         )
     };
