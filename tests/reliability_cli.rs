@@ -230,3 +230,20 @@ fn other_commands_on_bad_input() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["summaries"], serde_json::json!([]));
 }
+
+#[test]
+fn sequential_evaluation_gives_the_same_report() {
+    // `--sequential` only changes where the evaluations run: the
+    // trajectory, the iterations and the cost are bitwise the same.
+    let report = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["solve", "freebody", "--json", "--method", "mott-bilevel"];
+        args.extend_from_slice(extra);
+        let o = mott(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).expect("a JSON report")
+    };
+    let (two, one) = (report(&[]), report(&["--sequential"]));
+    for key in ["success", "iterations", "rounds", "cost", "trajectory"] {
+        assert_eq!(two[key], one[key], "{key}");
+    }
+}

@@ -22,7 +22,7 @@
 //! variants of `--drone 100`.
 //!
 //! Every kept variant is solved with `SolveOptions::default()` (safe
-//! mode, MOTT). The table gives the success rate (success: the solver
+//! mode, MOTT; with `--sequential`, its evaluations on one thread). The table gives the success rate (success: the solver
 //! converged and the exact clearance is certified non-negative at and
 //! between the knots), the distribution of the exact clearance, the spread
 //! of the solve times, and every failure with its status and reason; an
@@ -70,6 +70,10 @@ pub struct Args {
     /// (`drone-K.json`, `dual_arm-K.json`), to reproduce it with `mott solve`.
     #[arg(long = "save-failures", value_name = "DIR")]
     pub save_failures: Option<std::path::PathBuf>,
+    /// Evaluate the constraints on the calling thread only (as `mott solve
+    /// --sequential`; the results are the same, the times change).
+    #[arg(long)]
+    pub sequential: bool,
 }
 
 /// Draws per variant before giving up.
@@ -281,7 +285,11 @@ fn run_variant(
         .ok()
         .map(|c| c.iter().flatten().any(|&d| d <= 0.0));
     let started = std::time::Instant::now();
-    match solve(&scene, &SolveOptions::default(), &mut |_| {}) {
+    let options = SolveOptions {
+        parallel_evaluation: !args.sequential,
+        ..SolveOptions::default()
+    };
+    match solve(&scene, &options, &mut |_| {}) {
         Ok(o) => {
             let rep = o.report;
             r.success = rep.success;
