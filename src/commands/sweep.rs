@@ -512,6 +512,7 @@ mod tests {
             json: false,
             quiet: true,
             save_failures: None,
+            sequential: false,
         }
     }
 
