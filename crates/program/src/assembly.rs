@@ -184,11 +184,12 @@ struct Scratch {
 }
 
 /// Sequential duration of an evaluation from which the next one of the
-/// same kind is split between two threads (module docs). Measured on this
-/// project's 2-core KVM guest: waking a pool thread costs about 50 us, so a
-/// split bookshelf value evaluation (about 50 us sequentially) took 80 us,
-/// a bookshelf Hessian went from 175 to 135 us and a dual-arm one from
-/// 1.0 to 0.7 ms.
+/// same kind is split between two threads (module docs). Handing work to
+/// a sleeping pool thread costs some tens of microseconds on this
+/// project's 2-core KVM guest: split, a bookshelf value evaluation took
+/// 83 us against 47 us sequentially, its Hessian 135 us against 175 us,
+/// a dual-arm Hessian 0.73 ms against 1.05 ms (docs/benchmarks.md,
+/// "Evaluation on two threads").
 pub const PARALLEL_MIN_TIME: Duration = Duration::from_micros(200);
 
 /// Runs `each` on every constraint slot with its scratch, the slots from
