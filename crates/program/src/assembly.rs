@@ -284,6 +284,7 @@ pub struct Assembly<'p> {
     last: [Duration; 3],
     /// The sequential duration from which an evaluation is split.
     threshold: Duration,
+    /// The costs' gathered inputs and local values.
     x_local: Vec<f64>,
     y_local: Vec<f64>,
     /// Statistics of the evaluations done so far.
@@ -347,9 +348,9 @@ impl<'p> Assembly<'p> {
         let mut hess_entries: Vec<(usize, usize)> = Vec::new();
         let mut hess_mults: Vec<f64> = Vec::new();
         let mut missing_hessian = None;
+        // The costs' gather and output buffers: the largest any cost
+        // needs (the constraints have their own, see `Scratch`).
         let mut max_in = 0;
-        let mut max_out = 1;
-        // Largest local buffer any single binding needs.
         let mut max_local = 1;
 
         // Costs: Hessian entries (gradient goes straight to variables).
@@ -409,7 +410,6 @@ impl<'p> Assembly<'p> {
         let mut pending = Vec::new();
         let mut row = 0;
         for (bi, con) in prog.constraints.iter().enumerate() {
-            max_in = max_in.max(con.vars.len());
             match &con.term {
                 ConstraintTerm::BoundingBox => {
                     for (k, &v) in con.vars.iter().enumerate() {
@@ -431,7 +431,6 @@ impl<'p> Assembly<'p> {
                     });
                 }
                 ConstraintTerm::Generic(f) => {
-                    max_out = max_out.max(con.rows());
                     let jstart = jac_entries.len();
                     jac_entries.extend(
                         f.jacobian_sparsity()
@@ -451,9 +450,6 @@ impl<'p> Assembly<'p> {
                             missing_hessian.get_or_insert_with(|| con.name.clone());
                         }
                     }
-                    max_local = max_local
-                        .max(jac_entries.len() - jstart)
-                        .max(hess_entries.len() - hs);
                     pending.push(PendingConstraint {
                         binding: bi,
                         row_offset: row,
@@ -493,7 +489,6 @@ impl<'p> Assembly<'p> {
                 hess_map: hess_map(&p.hess),
             })
             .collect::<Vec<_>>();
-        let max_local = max_local.max(max_in).max(max_out);
         let scratch: Vec<Scratch> = constraints
             .iter()
             .map(|slot: &ConstraintSlot| {

@@ -872,6 +872,9 @@ fn repair(
     seen: &mut [Vec<f64>],
 ) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
+    // The least margin at fraction `f` of segment `t` of pair `p`: the
+    // local inset there plus the target and the step.
+    let floor = |p: usize, t: usize, f: f64| inset(p, t, f) + s.target + s.step;
     let mut added = false;
     for (p, m) in margins.iter_mut().enumerate() {
         // `seen[p][t]`: the largest local inset met where segment `t`
@@ -900,7 +903,7 @@ fn repair(
             {
                 if c < s.target {
                     let grown = *mt + s.target - c + s.step + 0.5 * *mt;
-                    *mt = grown.max(inset(p, t, 0.0) + s.target + s.step);
+                    *mt = grown.max(floor(p, t, 0.0));
                 }
             }
         }
@@ -924,7 +927,7 @@ fn repair(
                     }
                 }
                 for f in at {
-                    let margin = inset(p, t, f).max(seen_near(t)) + s.target + s.step;
+                    let margin = floor(p, t, f).max(seen_near(t) + s.target + s.step);
                     subknots.push(SubKnot {
                         segment: t,
                         s: f,
@@ -936,7 +939,7 @@ fn repair(
             } else {
                 for k in here.iter_mut() {
                     let grown = k.margin + raise + 0.5 * k.margin;
-                    k.margin = grown.max(inset(p, t, k.s) + s.target + s.step);
+                    k.margin = grown.max(floor(p, t, k.s));
                 }
             }
         }
