@@ -247,3 +247,23 @@ fn sequential_evaluation_gives_the_same_report() {
         assert_eq!(two[key], one[key], "{key}");
     }
 }
+
+#[test]
+fn no_retry_is_accepted_and_a_first_attempt_success_has_no_retry() {
+    // The default `mott` solve of freebody succeeds on its first attempt:
+    // `first_attempt_failure` is null with and without `--no-retry`, and
+    // the reports agree.
+    let report = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["solve", "freebody", "--json"];
+        args.extend_from_slice(extra);
+        let o = mott(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).expect("a JSON report")
+    };
+    let (retry, no_retry) = (report(&[]), report(&["--no-retry"]));
+    assert!(retry["first_attempt_failure"].is_null());
+    assert!(no_retry["first_attempt_failure"].is_null());
+    for key in ["success", "iterations", "rounds", "cost", "trajectory"] {
+        assert_eq!(retry[key], no_retry[key], "{key}");
+    }
+}

@@ -239,3 +239,52 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
         assert!(r.min_knot_clearance < 0.0);
     }
 }
+
+/// A drone variant whose solve through the default continuation fails
+/// (every hard repair round at the iteration limit, measured 2026-12-15):
+/// safe mode solves it once more without the continuation, which certifies
+/// it, and says so in the report.
+#[test]
+fn a_failed_continuation_is_retried_without_it() {
+    let text = include_str!("data/drone_variant_49.json");
+    let scene = SceneLoader::new()
+        .load_str(text, "drone_variant_49.json", None)
+        .unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+    let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
+    assert!(first.contains("not certified"), "{first}");
+    // Both attempts are counted: the first alone took 12 solves.
+    assert!(o.report.rounds > 12, "{}", o.report.rounds);
+    // The log holds both attempts: every round's iterations and its start.
+    assert_eq!(
+        o.report.convergence.len(),
+        o.report.iterations + o.report.rounds
+    );
+}
+
+/// When the retry fails too, the first attempt's result is returned, with
+/// both failures named and both attempts counted.
+#[test]
+fn a_failed_retry_reports_both_attempts() {
+    let scene = load_scene("freebody").unwrap();
+    let mut options = SolveOptions::default();
+    options.safe_settings.max_rounds = 1;
+    let o = run(&scene, &options);
+    let r = &o.report;
+    assert!(!r.success);
+    let failure = r.failure.as_deref().unwrap_or("");
+    assert!(
+        failure.contains("solved again without the continuation"),
+        "{failure}"
+    );
+    assert!(r.first_attempt_failure.is_some());
+    // The continuation stage and one round, then one round without it.
+    assert_eq!(r.rounds, 3);
+    assert_eq!(r.convergence.len(), r.iterations + r.rounds);
+    // Without the retry: the continuation stage and one round.
+    options.retry_without_continuation = false;
+    let o = run(&scene, &options);
+    assert_eq!(o.report.rounds, 2);
+    assert!(o.report.first_attempt_failure.is_none());
+}

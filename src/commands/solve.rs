@@ -98,6 +98,10 @@ pub struct SolveArgs {
     /// same).
     #[arg(long)]
     pub sequential: bool,
+    /// In safe mode, do not solve again without the continuation when the
+    /// solve through it fails.
+    #[arg(long)]
+    pub no_retry: bool,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -184,6 +188,7 @@ impl SolveArgs {
         }
         options.outer_sets = self.outer;
         options.parallel_evaluation = !self.sequential;
+        options.retry_without_continuation = !self.no_retry;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()
@@ -260,6 +265,10 @@ pub fn summary(r: &SolveReport) -> String {
     );
     if let Some(f) = &r.failure {
         s.push_str(&format!("\n  {f}"));
+    } else if let Some(f) = &r.first_attempt_failure {
+        s.push_str(&format!(
+            "\n  solved again without the continuation; the first attempt: {f}"
+        ));
     }
     s
 }

@@ -184,4 +184,10 @@ pub struct SolveReport {
     pub pairs: Vec<PairJson>,
     /// The solver's iterations (all rounds).
     pub convergence: Vec<IterationJson>,
+    /// Set when the solve through the continuation stages failed and the
+    /// scene was solved again without them (safe mode): why the first
+    /// attempt failed. `rounds`, `iterations`, `solve_ms` and
+    /// `convergence` count both attempts.
+    #[serde(default)]
+    pub first_attempt_failure: Option<String>,
 }

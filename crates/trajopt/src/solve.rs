@@ -54,6 +54,15 @@
 //! first solve with the scene's bodies starts from the continuation's
 //! trajectory and multipliers; if it fails, it is solved once more from the
 //! user's start (the initial guess or the straight line).
+//!
+//! **Retry without continuation** (safe mode,
+//! [`SolveOptions::retry_without_continuation`]): when the whole attempt
+//! through the continuation stages fails, the scene is solved once more
+//! without them. The continuation is a convergence aid and can set the path
+//! that fails (measured: drone variant 49 of `mott sweep`, every hard
+//! repair round at the iteration limit through `g1.0`, certified without
+//! it). The report's [`SolveReport::first_attempt_failure`] says why the
+//! first attempt failed; its counts and time cover both attempts.
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -209,6 +218,9 @@ pub struct SolveOptions {
     /// evaluations are long enough (default `true`; the iterates are the
     /// same either way: `MathematicalProgram::set_parallel_evaluation`).
     pub parallel_evaluation: bool,
+    /// In safe mode, when the solve through the continuation stages fails,
+    /// solve once more without them (default `true`; see the module docs).
+    pub retry_without_continuation: bool,
 }
 
 impl Default for SolveOptions {
@@ -251,6 +263,7 @@ impl Default for SolveOptions {
                 ("acceptable_tol".into(), 1e-2.into()),
             ],
             parallel_evaluation: true,
+            retry_without_continuation: true,
         }
     }
 }
@@ -415,8 +428,8 @@ fn run_round(
     Ok(r)
 }
 
-/// Solves `scene`. See the module docs for the continuation and the safe
-/// mode.
+/// Solves `scene`. See the module docs for the continuation, the safe
+/// mode and the retry without continuation.
 pub fn solve(
     scene: &Scene,
     options: &SolveOptions,
@@ -427,6 +440,63 @@ pub fn solve(
     if let Some(g) = &options.initial_guess {
         check_guess(scene, g)?;
     }
+    let stages = options
+        .continuation
+        .clone()
+        .unwrap_or_else(|| default_continuation(options.method));
+    let first = attempt(scene, options, &stages, started, Tally::default(), progress)?;
+    if first.report.success
+        || !options.safe
+        || !options.retry_without_continuation
+        || stages.is_empty()
+    {
+        return Ok(first);
+    }
+    let tally = Tally {
+        rounds: first.report.rounds,
+        iterations: first.report.iterations,
+        convergence: first.report.convergence.clone(),
+    };
+    let mut second = attempt(scene, options, &[], started, tally, progress)?;
+    let why = first.report.failure.clone().unwrap_or_default();
+    if second.report.success {
+        second.report.first_attempt_failure = Some(why);
+        return Ok(second);
+    }
+    // Both failed: the first attempt's result, with the totals of both.
+    let mut out = first;
+    let r = &mut out.report;
+    r.failure = Some(format!(
+        "{why}; solved again without the continuation: {}",
+        second.report.failure.unwrap_or_default()
+    ));
+    r.first_attempt_failure = Some(why);
+    r.rounds = second.report.rounds;
+    r.iterations = second.report.iterations;
+    r.solve_ms = second.report.solve_ms;
+    r.convergence = second.report.convergence;
+    Ok(out)
+}
+
+/// Rounds, iterations and the convergence log of earlier attempts of the
+/// same solve, which an attempt continues.
+#[derive(Default)]
+struct Tally {
+    rounds: usize,
+    iterations: usize,
+    convergence: Vec<IterationJson>,
+}
+
+/// One attempt of [`solve`]: the continuation `stages`, then the scene's
+/// bodies and the safe mode's rounds.
+fn attempt(
+    scene: &Scene,
+    options: &SolveOptions,
+    stages: &[Stage],
+    started: Instant,
+    tally: Tally,
+    progress: &mut dyn FnMut(&ProgressEvent),
+) -> Result<SolveOutcome, TrajoptError> {
     let ss = &options.safe_settings;
     let model = Arc::new(scene.model.clone());
     let (np, t_len) = (scene.pairs.len(), scene.knots);
@@ -444,18 +514,15 @@ pub fn solve(
             Nlp::Ipopt(s)
         }
     };
-    let mut convergence = Vec::new();
-    let mut iterations = 0;
-    let mut rounds = 0;
+    let first_round = tally.rounds;
+    let mut convergence = tally.convergence;
+    let mut iterations = tally.iterations;
+    let mut rounds = first_round;
 
     // Continuation stages.
-    let stages = options
-        .continuation
-        .clone()
-        .unwrap_or_else(|| default_continuation(options.method));
     let mut guess: Option<Vec<Vec<f64>>> = options.initial_guess.clone();
     let mut stage_result: Option<MathematicalProgramResult> = None;
-    for stage in &stages {
+    for stage in stages {
         let mut sc = scene.clone();
         if let Some(sm) = stage.smoothing {
             sc = sc.with_smoothing(sm);
@@ -558,7 +625,7 @@ pub fn solve(
                 Some(last) if options.safe && options.elastic.is_some() => {
                     Some(Some(&last.trajectory))
                 }
-                None if !stages.is_empty() && round == stages.len() => {
+                None if !stages.is_empty() && round == first_round + stages.len() => {
                     Some(options.initial_guess.as_deref())
                 }
                 _ => None,
@@ -599,7 +666,7 @@ pub fn solve(
         let phi = offsets(&tp, &result)?;
         let violation = elastic_violation(&tp, &result);
         let done = if options.safe {
-            safe_now || rounds >= ss.max_rounds + stages.len()
+            safe_now || rounds - first_round >= ss.max_rounds + stages.len()
         } else {
             // Without the safe mode the program's own condition decides:
             // an elastic solution with offsets still below their margins
@@ -744,6 +811,7 @@ pub fn solve(
         bodies: body_reports(scene, &bodies, &trajectory)?,
         pairs: pair_reports(scene, &verification, &phi),
         convergence,
+        first_attempt_failure: None,
     };
     Ok(SolveOutcome {
         report,

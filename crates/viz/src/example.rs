@@ -154,6 +154,7 @@ fn assemble(
         bodies: bodies.into_iter().map(|b| b.0).collect(),
         pairs: pair_json,
         convergence: log,
+        first_attempt_failure: None,
     }
 }
 
