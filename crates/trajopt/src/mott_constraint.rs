@@ -690,19 +690,16 @@ impl KnotMott {
         Ok(())
     }
 
-    /// Pair `p`'s dense blocks at `q` and its unknowns `zp`, for the
-    /// reduced (bi-level) MOTT evaluator: the Jacobian
-    /// (`rows x (nq_p + nz)`, columns: the pair's variables then its
-    /// unknowns) and, with `l`, the full symmetric Hessian of `l . F_p`.
+    /// Pair `p`'s dense Jacobian block at `q` and its unknowns `zp`, for
+    /// the reduced (bi-level) MOTT evaluator: `rows x (nq_p + nz)`,
+    /// columns: the pair's variables then its unknowns, into `jac`.
     /// Returns the pair's variables.
-    pub(crate) fn pair_blocks(
+    pub(crate) fn pair_jacobian(
         &self,
         q: &[f64],
         p: usize,
         zp: &[f64],
-        l: Option<&[f64]>,
         jac: &mut DMatrix<f64>,
-        hess: &mut DMatrix<f64>,
     ) -> Result<&[usize], EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
@@ -710,21 +707,34 @@ impl KnotMott {
         let layout = &self.pairs[p];
         let cols = layout.q.len() + self.form.unknowns();
         self.fill_jacobian_block(s, p, zp)?;
-        *jac = s
-            .block_jac
-            .view((0, 0), (self.form.rows(), cols))
-            .into_owned();
-        if let Some(l) = l {
-            self.fill_hessian_block(s, p, zp, l)?;
-            let mut h = s.block_hess.view((0, 0), (cols, cols)).into_owned();
-            for r in 0..cols {
-                for c in 0..r {
-                    h[(c, r)] = h[(r, c)];
-                }
-            }
-            *hess = h;
-        }
+        jac.resize_mut(self.form.rows(), cols, 0.0);
+        jac.copy_from(&s.block_jac.view((0, 0), (self.form.rows(), cols)));
         Ok(&layout.q)
+    }
+
+    /// Pair `p`'s full symmetric Hessian of `l . F_p` at `q` and its
+    /// unknowns `zp` (columns as in [`Self::pair_jacobian`]), into `hess`.
+    pub(crate) fn pair_hessian(
+        &self,
+        q: &[f64],
+        p: usize,
+        zp: &[f64],
+        l: &[f64],
+        hess: &mut DMatrix<f64>,
+    ) -> Result<(), EvalError> {
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, q)?;
+        let cols = self.pairs[p].q.len() + self.form.unknowns();
+        self.fill_hessian_block(s, p, zp, l)?;
+        hess.resize_mut(cols, cols, 0.0);
+        hess.copy_from(&s.block_hess.view((0, 0), (cols, cols)));
+        for r in 0..cols {
+            for c in 0..r {
+                hess[(c, r)] = hess[(r, c)];
+            }
+        }
+        Ok(())
     }
 
     /// The world poses of the two bodies of pair `p` at `q`.

@@ -21,7 +21,7 @@ use crate::mott_constraint::{KnotMott, MottForm};
 use mott_geometry::{MottSolution, MottSolver};
 use mott_kinematics::Model;
 use mott_program::{EvalError, Evaluator};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use std::sync::{Arc, Mutex};
 
 /// First-order facts of one pair at one configuration.
@@ -40,6 +40,10 @@ struct Cache {
     q: Vec<f64>,
     fresh: bool,
     solutions: Vec<Option<MottSolution>>,
+    /// Each pair's first-order facts at `q`, once computed: the solver asks
+    /// for the Jacobian and then the Hessian at the same point, and both
+    /// need them.
+    first: Vec<Option<FirstOrder>>,
 }
 
 /// The smooth MOTT offsets `phi_p(q)` of some pairs at one knot. See the
@@ -116,6 +120,7 @@ impl KnotMottReduced {
                 q: vec![f64::NAN; nq],
                 fresh: false,
                 solutions: vec![None; pairs.len()],
+                first: (0..pairs.len()).map(|_| None).collect(),
             }),
         }
     }
@@ -126,6 +131,7 @@ impl KnotMottReduced {
         let mut c = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if !(c.fresh && c.q.as_slice() == q) {
             c.fresh = false;
+            c.first.iter_mut().for_each(|f| *f = None);
             for p in 0..self.pairs.len() {
                 let (pa, pb) = self.mott.pair_poses(q, p)?;
                 let (a, b) = self.pairs[p];
@@ -156,6 +162,28 @@ impl KnotMottReduced {
             .collect())
     }
 
+    /// Calls `f` with pair `p`'s first-order facts at `q` (where its
+    /// unknowns are `z`, the solution of [`Self::solve`] at `q`), computed
+    /// once per configuration.
+    fn with_first_order<T>(
+        &self,
+        q: &[f64],
+        p: usize,
+        z: &mott_geometry::mott::FullUnknowns,
+        f: impl FnOnce(&FirstOrder) -> T,
+    ) -> Result<T, EvalError> {
+        let mut c = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+        if !(c.fresh && c.q.as_slice() == q) {
+            // Not the cached configuration: nothing to keep.
+            drop(c);
+            return Ok(f(&self.first_order(q, p, z)?));
+        }
+        if c.first[p].is_none() {
+            c.first[p] = Some(self.first_order(q, p, z)?);
+        }
+        Ok(f(c.first[p].as_ref().expect("just computed")))
+    }
+
     /// `phi_p`'s gradient over the pair's variables, `nu` and `dz/dq`.
     fn first_order(
         &self,
@@ -164,26 +192,31 @@ impl KnotMottReduced {
         z: &mott_geometry::mott::FullUnknowns,
     ) -> Result<FirstOrder, EvalError> {
         let zp = z.to_vector();
-        let (mut jac, mut hess) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+        let mut jac = DMatrix::zeros(0, 0);
         let vars = self
             .mott
-            .pair_blocks(q, p, zp.as_slice(), None, &mut jac, &mut hess)?
+            .pair_jacobian(q, p, zp.as_slice(), &mut jac)?
             .to_vec();
         let nqc = vars.len();
         let jq = jac.columns(0, nqc).into_owned();
-        let jz = jac.columns(nqc, 12).into_owned();
-        let lu = jz.clone().lu();
-        let mut e = DVector::zeros(12);
+        // J_z as a fixed-size matrix: the same LU arithmetic as a dynamic
+        // one, without its allocations and index arithmetic.
+        let jz: SMatrix<f64, 12, 12> = jac
+            .fixed_columns::<12>(nqc)
+            .fixed_rows::<12>(0)
+            .into_owned();
+        let mut e = SVector::<f64, 12>::zeros();
         e[MottForm::PHI] = 1.0;
         let lambda = jz
             .transpose()
             .lu()
             .solve(&e)
             .ok_or_else(|| EvalError::new("singular MOTT conditions (flat contact?)"))?;
-        let nu = -lambda;
+        let nu = DVector::from_column_slice((-lambda).as_slice());
         let grad = jq.transpose() * &nu;
         // dz/dq = -J_z^{-1} J_q
-        let dz = -lu
+        let dz = -jz
+            .lu()
             .solve(&jq)
             .ok_or_else(|| EvalError::new("singular MOTT conditions"))?;
         Ok(FirstOrder { vars, grad, nu, dz })
@@ -221,11 +254,12 @@ impl Evaluator for KnotMottReduced {
         let zs = self.solve(q)?;
         let mut k = 0;
         for (p, z) in zs.iter().enumerate() {
-            let FirstOrder { grad, .. } = self.first_order(q, p, z)?;
-            for g in grad.iter() {
-                values[k] = *g;
-                k += 1;
-            }
+            self.with_first_order(q, p, z, |fo| {
+                for g in fo.grad.iter() {
+                    values[k] = *g;
+                    k += 1;
+                }
+            })?;
             if self.elastic {
                 values[k] = 1.0;
                 k += 1;
@@ -243,7 +277,9 @@ impl Evaluator for KnotMottReduced {
             if lambda[p] == 0.0 {
                 continue;
             }
-            let FirstOrder { vars, nu, dz, .. } = self.first_order(q, p, z)?;
+            let (vars, nu, dz) = self.with_first_order(q, p, z, |fo| {
+                (fo.vars.clone(), fo.nu.clone(), fo.dz.clone())
+            })?;
             let nqc = vars.len();
             // Hessian of (lambda_p nu) . F over (q_p, z_p).
             let mut l = vec![0.0; nr];
@@ -251,9 +287,8 @@ impl Evaluator for KnotMottReduced {
                 *lr = lambda[p] * nu[r];
             }
             let zp = z.to_vector();
-            let (mut jac, mut h) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
-            self.mott
-                .pair_blocks(q, p, zp.as_slice(), Some(&l), &mut jac, &mut h)?;
+            let mut h = DMatrix::zeros(0, 0);
+            self.mott.pair_hessian(q, p, zp.as_slice(), &l, &mut h)?;
             // Z = [I; dz]
             let mut zmat = DMatrix::zeros(nqc + 12, nqc);
             for i in 0..nqc {
