@@ -38,7 +38,7 @@
 use crate::bodies::{CollisionBody, DirectionField, field_and_contraction, field_at};
 use mott_kinematics::{JointKind, LinkId, Model, Workspace};
 use mott_program::{EvalError, Evaluator};
-use nalgebra::{DMatrix, Matrix3, Matrix3xX, Point3, Vector3};
+use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, Vector3};
 use std::sync::{Arc, Mutex};
 
 /// Which statement of the MOTT conditions.
@@ -690,51 +690,47 @@ impl KnotMott {
         Ok(())
     }
 
-    /// Pair `p`'s dense Jacobian block at `q` and its unknowns `zp`, for
-    /// the reduced (bi-level) MOTT evaluator: `rows x (nq_p + nz)`,
-    /// columns: the pair's variables then its unknowns, into `jac`.
-    /// Returns the pair's variables.
-    pub(crate) fn pair_jacobian(
+    /// Calls `f` with pair `p`'s variables and its dense Jacobian block at
+    /// `q` and its unknowns `zp`, for the reduced (bi-level) MOTT
+    /// evaluator: `rows x (nq_p + nz)`, columns: the pair's variables then
+    /// its unknowns.
+    pub(crate) fn with_pair_jacobian<T>(
         &self,
         q: &[f64],
         p: usize,
         zp: &[f64],
-        jac: &mut DMatrix<f64>,
-    ) -> Result<&[usize], EvalError> {
+        f: impl FnOnce(&[usize], DMatrixView<'_, f64>) -> T,
+    ) -> Result<T, EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
         self.update(s, q)?;
         let layout = &self.pairs[p];
         let cols = layout.q.len() + self.form.unknowns();
         self.fill_jacobian_block(s, p, zp)?;
-        jac.resize_mut(self.form.rows(), cols, 0.0);
-        jac.copy_from(&s.block_jac.view((0, 0), (self.form.rows(), cols)));
-        Ok(&layout.q)
+        Ok(f(
+            &layout.q,
+            s.block_jac.view((0, 0), (self.form.rows(), cols)),
+        ))
     }
 
-    /// Pair `p`'s full symmetric Hessian of `l . F_p` at `q` and its
-    /// unknowns `zp` (columns as in [`Self::pair_jacobian`]), into `hess`.
-    pub(crate) fn pair_hessian(
+    /// Calls `f` with the lower triangle of pair `p`'s Hessian of
+    /// `l . F_p` at `q` and its unknowns `zp` (columns as in
+    /// [`Self::with_pair_jacobian`]; the entries above the diagonal are
+    /// not set).
+    pub(crate) fn with_pair_hessian<T>(
         &self,
         q: &[f64],
         p: usize,
         zp: &[f64],
         l: &[f64],
-        hess: &mut DMatrix<f64>,
-    ) -> Result<(), EvalError> {
+        f: impl FnOnce(DMatrixView<'_, f64>) -> T,
+    ) -> Result<T, EvalError> {
         let mut guard = self.lock();
         let s = &mut *guard;
         self.update(s, q)?;
         let cols = self.pairs[p].q.len() + self.form.unknowns();
         self.fill_hessian_block(s, p, zp, l)?;
-        hess.resize_mut(cols, cols, 0.0);
-        hess.copy_from(&s.block_hess.view((0, 0), (cols, cols)));
-        for r in 0..cols {
-            for c in 0..r {
-                hess[(c, r)] = hess[(r, c)];
-            }
-        }
-        Ok(())
+        Ok(f(s.block_hess.view((0, 0), (cols, cols))))
     }
 
     /// The world poses of the two bodies of pair `p` at `q`.

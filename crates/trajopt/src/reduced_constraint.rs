@@ -192,19 +192,16 @@ impl KnotMottReduced {
         z: &mott_geometry::mott::FullUnknowns,
     ) -> Result<FirstOrder, EvalError> {
         let zp = z.to_vector();
-        let mut jac = DMatrix::zeros(0, 0);
-        let vars = self
+        // J_q, and J_z as a fixed-size matrix (the same LU arithmetic as a
+        // dynamic one, without its allocations and index arithmetic).
+        let (vars, jq, jz) = self
             .mott
-            .pair_jacobian(q, p, zp.as_slice(), &mut jac)?
-            .to_vec();
-        let nqc = vars.len();
-        let jq = jac.columns(0, nqc).into_owned();
-        // J_z as a fixed-size matrix: the same LU arithmetic as a dynamic
-        // one, without its allocations and index arithmetic.
-        let jz: SMatrix<f64, 12, 12> = jac
-            .fixed_columns::<12>(nqc)
-            .fixed_rows::<12>(0)
-            .into_owned();
+            .with_pair_jacobian(q, p, zp.as_slice(), |vars, jac| {
+                let nqc = vars.len();
+                let jq = DMatrix::from_fn(jac.nrows(), nqc, |r, c| jac[(r, c)]);
+                let jz = SMatrix::<f64, 12, 12>::from_fn(|r, c| jac[(r, nqc + c)]);
+                (vars.to_vec(), jq, jz)
+            })?;
         let mut e = SVector::<f64, 12>::zeros();
         e[MottForm::PHI] = 1.0;
         let lambda = jz
@@ -287,8 +284,13 @@ impl Evaluator for KnotMottReduced {
                 *lr = lambda[p] * nu[r];
             }
             let zp = z.to_vector();
-            let mut h = DMatrix::zeros(0, 0);
-            self.mott.pair_hessian(q, p, zp.as_slice(), &l, &mut h)?;
+            let h = self
+                .mott
+                .with_pair_hessian(q, p, zp.as_slice(), &l, |lower| {
+                    DMatrix::from_fn(lower.nrows(), lower.ncols(), |r, c| {
+                        if r >= c { lower[(r, c)] } else { lower[(c, r)] }
+                    })
+                })?;
             // Z = [I; dz]
             let mut zmat = DMatrix::zeros(nqc + 12, nqc);
             for i in 0..nqc {
