@@ -580,9 +580,17 @@ fn derivatives(
                 }
             }
         }
-        let shc = sh * ch.transpose();
-        hess += (2.0 * mu * c / (s * s * s)) * sh * sh.transpose()
-            - (mu / (s * s)) * (shc + shc.transpose() + c * q);
+        // hess += w sh sh^T - b (S + S^T + c Q) with S = sh ch^T, element
+        // by element in the order of the matrix expression (the same
+        // rounding), without its 24 x 24 temporaries.
+        let wsh = (2.0 * mu * c / (s * s * s)) * sh;
+        let b = mu / (s * s);
+        for col in 0..24 {
+            for row in 0..24 {
+                let sym = sh[row] * ch[col] + sh[col] * ch[row];
+                hess[(row, col)] += wsh[row] * sh[col] - b * (sym + c * q[(row, col)]);
+            }
+        }
     }
     if let Some(c) = log_coef {
         // The third derivative of c ln alpha along the total d alpha / d theta.
