@@ -231,18 +231,20 @@ fn other_commands_on_bad_input() {
     assert_eq!(v["summaries"], serde_json::json!([]));
 }
 
+/// The JSON report of a `mott` command that must succeed (exit 0).
+fn solved_report(args: &[&str]) -> serde_json::Value {
+    let o = mott(args);
+    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    serde_json::from_slice(&o.stdout).expect("a JSON report")
+}
+
 #[test]
 fn sequential_evaluation_gives_the_same_report() {
     // `--sequential` only changes where the evaluations run: the
     // trajectory, the iterations and the cost are bitwise the same.
-    let report = |extra: &[&str]| -> serde_json::Value {
-        let mut args = vec!["solve", "freebody", "--json", "--method", "mott-bilevel"];
-        args.extend_from_slice(extra);
-        let o = mott(&args);
-        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-        serde_json::from_slice(&o.stdout).expect("a JSON report")
-    };
-    let (two, one) = (report(&[]), report(&["--sequential"]));
+    let base = ["solve", "freebody", "--json", "--method", "mott-bilevel"];
+    let two = solved_report(&base);
+    let one = solved_report(&[&base[..], &["--sequential"]].concat());
     for key in ["success", "iterations", "rounds", "cost", "trajectory"] {
         assert_eq!(two[key], one[key], "{key}");
     }
@@ -253,14 +255,8 @@ fn no_retry_is_accepted_and_a_first_attempt_success_has_no_retry() {
     // The default `mott` solve of freebody succeeds on its first attempt:
     // `first_attempt_failure` is null with and without `--no-retry`, and
     // the reports agree.
-    let report = |extra: &[&str]| -> serde_json::Value {
-        let mut args = vec!["solve", "freebody", "--json"];
-        args.extend_from_slice(extra);
-        let o = mott(&args);
-        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-        serde_json::from_slice(&o.stdout).expect("a JSON report")
-    };
-    let (retry, no_retry) = (report(&[]), report(&["--no-retry"]));
+    let retry = solved_report(&["solve", "freebody", "--json"]);
+    let no_retry = solved_report(&["solve", "freebody", "--json", "--no-retry"]);
     assert!(retry["first_attempt_failure"].is_null());
     assert!(no_retry["first_attempt_failure"].is_null());
     for key in ["success", "iterations", "rounds", "cost", "trajectory"] {
