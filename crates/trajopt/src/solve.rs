@@ -444,7 +444,7 @@ pub fn solve(
         .continuation
         .clone()
         .unwrap_or_else(|| default_continuation(options.method));
-    let first = attempt(scene, options, &stages, started, Tally::default(), progress)?;
+    let mut first = attempt(scene, options, &stages, started, Tally::default(), progress)?;
     if first.report.success
         || !options.safe
         || !options.retry_without_continuation
@@ -452,10 +452,12 @@ pub fn solve(
     {
         return Ok(first);
     }
+    // The second attempt continues the first's counts and log; whichever
+    // result is returned carries the second's totals.
     let tally = Tally {
         rounds: first.report.rounds,
         iterations: first.report.iterations,
-        convergence: first.report.convergence.clone(),
+        convergence: std::mem::take(&mut first.report.convergence),
     };
     let mut second = attempt(scene, options, &[], started, tally, progress)?;
     let why = first.report.failure.clone().unwrap_or_default();
