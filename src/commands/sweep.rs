@@ -22,7 +22,8 @@
 //! variants of `--drone 100`.
 //!
 //! Every kept variant is solved with `SolveOptions::default()` (safe
-//! mode, MOTT; with `--sequential`, its evaluations on one thread). The table gives the success rate (success: the solver
+//! mode, MOTT; with `--sequential`, its evaluations on one thread). The
+//! table gives the success rate (success: the solver
 //! converged and the exact clearance is certified non-negative at and
 //! between the knots), the distribution of the exact clearance, the spread
 //! of the solve times, and every failure with its status and reason; an
