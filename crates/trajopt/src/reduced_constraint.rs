@@ -274,34 +274,36 @@ impl Evaluator for KnotMottReduced {
             if lambda[p] == 0.0 {
                 continue;
             }
-            let (vars, nu, dz) = self.with_first_order(q, p, z, |fo| {
-                (fo.vars.clone(), fo.nu.clone(), fo.dz.clone())
-            })?;
-            let nqc = vars.len();
-            // Hessian of (lambda_p nu) . F over (q_p, z_p).
-            let mut l = vec![0.0; nr];
-            for (r, lr) in l.iter_mut().enumerate() {
-                *lr = lambda[p] * nu[r];
-            }
-            let zp = z.to_vector();
-            let h = self
-                .mott
-                .with_pair_hessian(q, p, zp.as_slice(), &l, |lower| {
-                    DMatrix::from_fn(lower.nrows(), lower.ncols(), |r, c| {
-                        if r >= c { lower[(r, c)] } else { lower[(c, r)] }
-                    })
-                })?;
-            // Z = [I; dz]
-            let mut zmat = DMatrix::zeros(nqc + 12, nqc);
-            for i in 0..nqc {
-                zmat[(i, i)] = 1.0;
-            }
-            zmat.rows_mut(nqc, 12).copy_from(&dz);
-            let red = zmat.transpose() * h * &zmat;
-            let pos = |v: usize| vars.binary_search(&v).expect("pair variable");
-            for &(r, c, slot) in &self.hess_slots[p] {
-                values[slot] += red[(pos(r), pos(c))];
-            }
+            // The cached first-order facts are used in place (under the
+            // cache's lock; the single-level evaluator has its own).
+            self.with_first_order(q, p, z, |fo| -> Result<(), EvalError> {
+                let nqc = fo.vars.len();
+                // Hessian of (lambda_p nu) . F over (q_p, z_p).
+                let mut l = vec![0.0; nr];
+                for (r, lr) in l.iter_mut().enumerate() {
+                    *lr = lambda[p] * fo.nu[r];
+                }
+                let zp = z.to_vector();
+                let h = self
+                    .mott
+                    .with_pair_hessian(q, p, zp.as_slice(), &l, |lower| {
+                        DMatrix::from_fn(lower.nrows(), lower.ncols(), |r, c| {
+                            if r >= c { lower[(r, c)] } else { lower[(c, r)] }
+                        })
+                    })?;
+                // Z = [I; dz]
+                let mut zmat = DMatrix::zeros(nqc + 12, nqc);
+                for i in 0..nqc {
+                    zmat[(i, i)] = 1.0;
+                }
+                zmat.rows_mut(nqc, 12).copy_from(&fo.dz);
+                let red = zmat.transpose() * h * &zmat;
+                let pos = |v: usize| fo.vars.binary_search(&v).expect("pair variable");
+                for &(r, c, slot) in &self.hess_slots[p] {
+                    values[slot] += red[(pos(r), pos(c))];
+                }
+                Ok(())
+            })??;
         }
         Ok(())
     }
