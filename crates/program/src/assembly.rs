@@ -183,6 +183,20 @@ struct Scratch {
     failure: Option<EvalFailure>,
 }
 
+impl Scratch {
+    /// Zeroed buffers of the given lengths (inputs, multipliers, local
+    /// values).
+    fn new((x, lambda, out): (usize, usize, usize)) -> Self {
+        Self {
+            x: vec![0.0; x],
+            lambda: vec![0.0; lambda],
+            out: vec![0.0; out],
+            evaluated: false,
+            failure: None,
+        }
+    }
+}
+
 /// Sequential duration of an evaluation from which the next one of the
 /// same kind is split between two threads (module docs). Handing work to
 /// a sleeping pool thread costs some tens of microseconds on this
@@ -271,7 +285,7 @@ pub struct Assembly<'p> {
     costs: Vec<CostSlot>,
     constraints: Vec<ConstraintSlot>,
     /// One per entry of `constraints`, for the evaluations split between
-    /// two threads.
+    /// two threads (empty when `split` is `None`).
     scratch: Vec<Scratch>,
     /// The one scratch of the sequential evaluations, as large as the
     /// largest slot's.
@@ -489,29 +503,30 @@ impl<'p> Assembly<'p> {
                 hess_map: hess_map(&p.hess),
             })
             .collect::<Vec<_>>();
-        let scratch: Vec<Scratch> = constraints
-            .iter()
-            .map(|slot: &ConstraintSlot| {
-                let con = &prog.constraints[slot.binding];
-                let generic = matches!(con.term, ConstraintTerm::Generic(_));
-                Scratch {
-                    x: vec![0.0; con.vars.len()],
-                    lambda: vec![0.0; if generic { slot.rows } else { 0 }],
-                    out: vec![0.0; slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len())],
-                    evaluated: false,
-                    failure: None,
-                }
-            })
-            .collect();
-        let largest = |len: fn(&Scratch) -> usize| scratch.iter().map(len).max().unwrap_or(0);
-        let shared = Scratch {
-            x: vec![0.0; largest(|s| s.x.len())],
-            lambda: vec![0.0; largest(|s| s.lambda.len())],
-            out: vec![0.0; largest(|s| s.out.len())],
-            evaluated: false,
-            failure: None,
+        // A binding's buffer lengths: inputs, multipliers, local values.
+        let lengths = |slot: &ConstraintSlot| {
+            let con = &prog.constraints[slot.binding];
+            let generic = matches!(con.term, ConstraintTerm::Generic(_));
+            (
+                con.vars.len(),
+                if generic { slot.rows } else { 0 },
+                slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len()),
+            )
         };
+        let largest = constraints
+            .iter()
+            .map(lengths)
+            .fold((0, 0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2.max(b.2)));
         let split = two_thread_split(prog, &constraints);
+        // Buffers of their own only where the evaluations can split.
+        let scratch: Vec<Scratch> = match split {
+            Some(_) => constraints
+                .iter()
+                .map(|slot| Scratch::new(lengths(slot)))
+                .collect(),
+            None => Vec::new(),
+        };
+        let shared = Scratch::new(largest);
         Self {
             prog,
             n,
