@@ -22,9 +22,19 @@ pub struct Interpolated {
     /// For each entry of `jac`: the inner entry and the factor.
     jac_map: Vec<(usize, f64)>,
     hess: Vec<(usize, usize)>,
-    /// For each inner Hessian entry: the outer slots and factors.
-    hess_map: Vec<Vec<(usize, f64)>>,
-    scratch: Mutex<(Vec<f64>, Vec<f64>)>,
+    /// The outer slots and factors of inner Hessian entry `k`:
+    /// `hess_targets[hess_start[k]..hess_start[k + 1]]`.
+    hess_start: Vec<usize>,
+    hess_targets: Vec<(usize, f64)>,
+    scratch: Mutex<Buffers>,
+}
+
+/// Reused per-call buffers: the inner inputs and the inner Jacobian and
+/// Hessian values.
+struct Buffers {
+    x: Vec<f64>,
+    jac: Vec<f64>,
+    hess: Vec<f64>,
 }
 
 impl Interpolated {
@@ -40,7 +50,9 @@ impl Interpolated {
         };
         let mut jac = Vec::new();
         let mut jac_map = Vec::new();
-        for (k, &(r, c)) in inner.jacobian_sparsity().iter().enumerate() {
+        let inner_jac = inner.jacobian_sparsity();
+        let inner_jac_len = inner_jac.len();
+        for (k, &(r, c)) in inner_jac.iter().enumerate() {
             for (cc, f) in map_col(c) {
                 jac.push((r, cc));
                 jac_map.push((k, f));
@@ -69,16 +81,20 @@ impl Interpolated {
         }
         entries.sort_unstable();
         entries.dedup();
-        let hess_map = per_inner
-            .into_iter()
-            .map(|v| {
-                v.into_iter()
-                    .map(|(e, f)| (entries.binary_search(&e).expect("in pattern"), f))
-                    .collect()
-            })
-            .collect();
-        let n_inner = inner.num_inputs();
-        let m = inner.num_outputs();
+        let mut hess_start = Vec::with_capacity(per_inner.len() + 1);
+        let mut hess_targets = Vec::new();
+        hess_start.push(0);
+        for v in per_inner {
+            for (e, f) in v {
+                hess_targets.push((entries.binary_search(&e).expect("in pattern"), f));
+            }
+            hess_start.push(hess_targets.len());
+        }
+        let scratch = Buffers {
+            x: vec![0.0; inner.num_inputs()],
+            jac: vec![0.0; inner_jac_len],
+            hess: vec![0.0; inner_hess.len()],
+        };
         Self {
             inner,
             nq,
@@ -86,8 +102,9 @@ impl Interpolated {
             jac,
             jac_map,
             hess: entries,
-            hess_map,
-            scratch: Mutex::new((vec![0.0; n_inner], vec![0.0; m.max(1)])),
+            hess_start,
+            hess_targets,
+            scratch: Mutex::new(scratch),
         }
     }
 
@@ -119,31 +136,31 @@ impl Evaluator for Interpolated {
 
     fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
         let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        self.inner_x(x, &mut g.0);
-        self.inner.eval(&g.0, y)
+        self.inner_x(x, &mut g.x);
+        self.inner.eval(&g.x, y)
     }
 
     fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        let (xi, _) = &mut *g;
-        self.inner_x(x, xi);
-        let mut inner_values = vec![0.0; self.inner.jacobian_sparsity().len()];
-        self.inner.jacobian(xi, &mut inner_values)?;
+        let b = &mut *g;
+        self.inner_x(x, &mut b.x);
+        b.jac.fill(0.0);
+        self.inner.jacobian(&b.x, &mut b.jac)?;
         for (v, &(k, f)) in values.iter_mut().zip(&self.jac_map) {
-            *v = f * inner_values[k];
+            *v = f * b.jac[k];
         }
         Ok(())
     }
 
     fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        let (xi, _) = &mut *g;
-        self.inner_x(x, xi);
-        let mut inner_values = vec![0.0; self.hess_map.len()];
-        self.inner.hessian(xi, lambda, &mut inner_values)?;
+        let b = &mut *g;
+        self.inner_x(x, &mut b.x);
+        b.hess.fill(0.0);
+        self.inner.hessian(&b.x, lambda, &mut b.hess)?;
         values.fill(0.0);
-        for (v, slots) in inner_values.iter().zip(&self.hess_map) {
-            for &(slot, f) in slots {
+        for (k, v) in b.hess.iter().enumerate() {
+            for &(slot, f) in &self.hess_targets[self.hess_start[k]..self.hess_start[k + 1]] {
                 values[slot] += f * v;
             }
         }

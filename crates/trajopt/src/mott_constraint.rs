@@ -539,7 +539,7 @@ impl KnotMott {
         let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
         let nqc = layout.q.len();
         let zc = |i: usize| nqc + i;
-        s.block_jac.fill(0.0);
+        s.block_jac.as_mut_slice().fill(0.0);
         // Direction rows (sign: full + for a and b; literal - for a, + for b).
         let (sa, sb) = if full { (1.0, 1.0) } else { (-1.0, 1.0) };
         map_err(
@@ -625,7 +625,7 @@ impl KnotMott {
         let (fb, cb) = field_and_contraction(&bb.shape, field, &z.ub, &(rb.transpose() * mu_b));
         let nqc = layout.q.len();
         let zc = |i: usize| nqc + i;
-        s.block_hess.fill(0.0);
+        s.block_hess.as_mut_slice().fill(0.0);
 
         // q-q: directions and points.
         map_err(self.model.direction_hessian_contraction(

@@ -280,11 +280,16 @@ impl Ldl {
         for (k, &old) in self.perm.iter().enumerate() {
             t[k] = b[old];
         }
+        // Column j of L: rows li[lp[j]..lp[j + 1]], values likewise.
+        let column = |j: usize| {
+            let range = self.lp[j]..self.lp[j + 1];
+            self.li[range.clone()].iter().zip(&self.lx[range])
+        };
         for j in 0..self.n {
             let tj = t[j];
             if tj != 0.0 {
-                for p in self.lp[j]..self.lp[j + 1] {
-                    t[self.li[p] as usize] -= self.lx[p] * tj;
+                for (&i, &l) in column(j) {
+                    t[i as usize] -= l * tj;
                 }
             }
         }
@@ -293,8 +298,8 @@ impl Ldl {
         }
         for j in (0..self.n).rev() {
             let mut tj = t[j];
-            for p in self.lp[j]..self.lp[j + 1] {
-                tj -= self.lx[p] * t[self.li[p] as usize];
+            for (&i, &l) in column(j) {
+                tj -= l * t[i as usize];
             }
             t[j] = tj;
         }
