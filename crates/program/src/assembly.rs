@@ -255,6 +255,24 @@ pub struct EvalStats {
     pub times: [Duration; 5],
 }
 
+/// The kinds of evaluation, in the order of [`EvalStats::calls`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Objective,
+    Gradient,
+    Constraints,
+    Jacobian,
+    Hessian,
+}
+
+impl Kind {
+    /// Its index in [`EvalStats::calls`], [`EvalStats::times`] and
+    /// `Assembly::last`.
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
 /// The global view of a program that solvers use. See the module docs.
 pub struct Assembly<'p> {
     prog: &'p MathematicalProgram,
@@ -293,9 +311,9 @@ pub struct Assembly<'p> {
     /// Where the second thread's half of `constraints` starts (`None`:
     /// always sequential).
     split: Option<usize>,
-    /// Per kind of constraint evaluation (values, Jacobian, Hessian): the
-    /// sequential duration of the last one (module docs).
-    last: [Duration; 3],
+    /// Per kind of evaluation ([`Kind::index`]; only the constraint kinds
+    /// are set): the sequential duration of the last one (module docs).
+    last: [Duration; 5],
     /// The sequential duration from which an evaluation is split.
     threshold: Duration,
     /// The costs' gathered inputs and local values.
@@ -546,7 +564,7 @@ impl<'p> Assembly<'p> {
             scratch,
             shared,
             split,
-            last: [Duration::ZERO; 3],
+            last: [Duration::ZERO; 5],
             threshold: PARALLEL_MIN_TIME,
             x_local: vec![0.0; max_in],
             y_local: vec![0.0; max_local],
@@ -575,10 +593,11 @@ impl<'p> Assembly<'p> {
         self
     }
 
-    /// Where the next constraint evaluation of `kind` (0 values, 1
-    /// Jacobian, 2 Hessian) splits the slots, if it does.
-    fn split_for(&self, kind: usize) -> Option<usize> {
-        self.split.filter(|_| self.last[kind] >= self.threshold)
+    /// Where the next constraint evaluation of `kind` (values, Jacobian or
+    /// Hessian) splits the slots, if it does.
+    fn split_for(&self, kind: Kind) -> Option<usize> {
+        self.split
+            .filter(|_| self.last[kind.index()] >= self.threshold)
     }
 
     /// Number of Jacobian nonzeros.
@@ -611,19 +630,19 @@ impl<'p> Assembly<'p> {
         }
     }
 
-    fn timed<R>(&mut self, kind: usize, body: impl FnOnce(&mut Self) -> R) -> R {
+    fn timed<R>(&mut self, kind: Kind, body: impl FnOnce(&mut Self) -> R) -> R {
         let t = Instant::now();
         let r = body(self);
         let dt = t.elapsed();
-        self.stats.calls[kind] += 1;
+        self.stats.calls[kind.index()] += 1;
         self.stats.time += dt;
-        self.stats.times[kind] += dt;
+        self.stats.times[kind.index()] += dt;
         r
     }
 
     /// `f(x)`, the sum of all costs.
     pub fn objective(&mut self, x: &[f64]) -> Result<f64, EvalFailure> {
-        self.timed(0, |s| {
+        self.timed(Kind::Objective, |s| {
             let mut total = 0.0;
             for cost in &s.prog.costs {
                 let nv = cost.vars.len();
@@ -642,7 +661,7 @@ impl<'p> Assembly<'p> {
 
     /// The gradient of `f` at `x`, written into `grad` (length `n`).
     pub fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalFailure> {
-        self.timed(1, |s| {
+        self.timed(Kind::Gradient, |s| {
             grad.iter_mut().for_each(|g| *g = 0.0);
             for slot in &s.costs {
                 let cost = &s.prog.costs[slot.binding];
@@ -682,8 +701,8 @@ impl<'p> Assembly<'p> {
         })
     }
 
-    /// One constraint evaluation of `kind` (0 values, 1 Jacobian, 2
-    /// Hessian): `eval` fills a slot's scratch (its local values, and
+    /// One constraint evaluation of `kind` (values, Jacobian or Hessian):
+    /// `eval` fills a slot's scratch (its local values, and
     /// `evaluated`) or fails, `add` adds a filled scratch into the global
     /// arrays. Sequentially, each slot is evaluated into one shared scratch
     /// and added at once; split between two threads (module docs), every
@@ -692,7 +711,7 @@ impl<'p> Assembly<'p> {
     /// same.
     fn constraint_pass(
         &mut self,
-        kind: usize,
+        kind: Kind,
         eval: impl Fn(&ConstraintSlot, &mut Scratch) -> Result<(), EvalFailure> + Sync,
         mut add: impl FnMut(&ConstraintSlot, &Scratch),
     ) -> Result<(), EvalFailure> {
@@ -703,10 +722,10 @@ impl<'p> Assembly<'p> {
                     eval(slot, &mut self.shared)?;
                     add(slot, &self.shared);
                 }
-                self.last[kind] = started.elapsed();
+                self.last[kind.index()] = started.elapsed();
             }
             Some(half) => {
-                self.last[kind] =
+                self.last[kind.index()] =
                     for_each_slot(half, &self.constraints, &mut self.scratch, |slot, sc| {
                         sc.failure = eval(slot, sc).err();
                     });
@@ -721,10 +740,10 @@ impl<'p> Assembly<'p> {
 
     /// `g(x)`, every constraint row, written into `g` (length `m`).
     pub fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalFailure> {
-        self.timed(2, |s| {
+        self.timed(Kind::Constraints, |s| {
             let prog = s.prog;
             s.constraint_pass(
-                0,
+                Kind::Constraints,
                 |slot, sc| {
                     let con = &prog.constraints[slot.binding];
                     let nv = con.vars.len();
@@ -745,11 +764,11 @@ impl<'p> Assembly<'p> {
     /// The values of the global Jacobian (in the order of `jac_rows`,
     /// `jac_cols`).
     pub fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalFailure> {
-        self.timed(3, |s| {
+        self.timed(Kind::Jacobian, |s| {
             let prog = s.prog;
             values.iter_mut().for_each(|v| *v = 0.0);
             s.constraint_pass(
-                1,
+                Kind::Jacobian,
                 |slot, sc| {
                     let con = &prog.constraints[slot.binding];
                     if let ConstraintTerm::Generic(f) = &con.term {
@@ -788,7 +807,7 @@ impl<'p> Assembly<'p> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalFailure> {
-        self.timed(4, |s| {
+        self.timed(Kind::Hessian, |s| {
             values.iter_mut().for_each(|v| *v = 0.0);
             for slot in &s.costs {
                 let cost = &s.prog.costs[slot.binding];
@@ -819,7 +838,7 @@ impl<'p> Assembly<'p> {
             }
             let prog = s.prog;
             s.constraint_pass(
-                2,
+                Kind::Hessian,
                 |slot, sc| {
                     let con = &prog.constraints[slot.binding];
                     sc.evaluated = false;
