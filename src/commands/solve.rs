@@ -102,6 +102,12 @@ pub struct SolveArgs {
     /// solve through it fails.
     #[arg(long)]
     pub no_retry: bool,
+    /// With `--method mott` and the interior-point backend, do not solve
+    /// the MOTT unknowns at the solver's trial points: step them linearly
+    /// like every other variable, inside their boxes (the single-level
+    /// program solved as a general NLP, as before 2026-12-15).
+    #[arg(long)]
+    pub no_auxiliary_solve: bool,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -189,6 +195,7 @@ impl SolveArgs {
         options.outer_sets = self.outer;
         options.parallel_evaluation = !self.sequential;
         options.retry_without_continuation = !self.no_retry;
+        options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()

@@ -156,13 +156,7 @@ impl MottSolver {
         B: SmoothConvex + ?Sized,
     {
         match warm {
-            Some(w) => {
-                let z = w.unknowns;
-                if let Some(s) = self.newton(bi, pi, bj, pj, z) {
-                    return Ok(s);
-                }
-                self.solve_from_direction(bi, pi, bj, pj, &w.normal)
-            }
+            Some(w) => self.warm_solve(bi, pi, bj, pj, w.unknowns, &w.normal),
             None => {
                 let ci = pi.transform_point(&bi.interior_point());
                 let cj = pj.transform_point(&bj.interior_point());
@@ -171,6 +165,50 @@ impl MottSolver {
                 self.solve_from_direction(bi, pi, bj, pj, &d)
             }
         }
+    }
+
+    /// Solves warm-started from the unknowns `z` (as [`MottSolver::solve`]
+    /// with a warm start: Newton from `z`, then from the support points
+    /// along `z`'s direction).
+    pub fn solve_from_unknowns<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        z: FullUnknowns,
+    ) -> Result<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        let norm = z.a.norm();
+        let a = if norm > 0.0 && norm.is_finite() {
+            z.a / norm
+        } else {
+            z.a
+        };
+        self.warm_solve(bi, pi, bj, pj, z, &a)
+    }
+
+    /// Newton from `z`, else from the support points along `a`.
+    fn warm_solve<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        z: FullUnknowns,
+        a: &Vector3<f64>,
+    ) -> Result<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        if let Some(s) = self.newton(bi, pi, bj, pj, z) {
+            return Ok(s);
+        }
+        self.solve_from_direction(bi, pi, bj, pj, a)
     }
 
     /// Solves from an initial direction `a0` (from `i` toward `j`).
@@ -244,6 +282,41 @@ impl MottSolver {
             residual: res,
             fallback: true,
         })
+    }
+
+    /// Newton's method on the full-rank conditions from `z` alone (no
+    /// other start, no escape from a saddle): `Some` when it converges to a
+    /// local maximum of the separating function with `l_i, l_j > 0`. For
+    /// callers that keep a nearby solution and only want it moved, such as
+    /// a trajectory program's MOTT unknowns at a trial point of its solver.
+    ///
+    /// ```
+    /// use mott_geometry::{MottSolver, Polytope, Pose, SmoothPolytope, Smoothing};
+    /// use nalgebra::Vector3;
+    /// let cube = Polytope::cuboid(Vector3::new(0.5, 0.5, 0.5))?;
+    /// let s = SmoothPolytope::new(&cube, 3, Smoothing::OneSided)?;
+    /// let (pa, pb) = (Pose::identity(), Pose::from_xyz_rpy(2.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+    /// let solver = MottSolver::default();
+    /// let first = solver.solve(&s, &pa, &s, &pb, None)?;
+    /// // Body b moved by 1 cm: Newton from the old unknowns finds the new ones.
+    /// let moved = Pose::from_xyz_rpy(2.01, 0.0, 0.0, 0.0, 0.0, 0.0);
+    /// let next = solver.refine(&s, &pa, &s, &moved, first.unknowns).expect("converges");
+    /// assert!((next.phi - first.phi - 0.01).abs() < 1e-9);
+    /// # Ok::<(), mott_geometry::GeometryError>(())
+    /// ```
+    pub fn refine<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        z: FullUnknowns,
+    ) -> Option<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        self.newton_inner(bi, pi, bj, pj, z, false)
     }
 
     fn newton<A, B>(

@@ -57,6 +57,12 @@ pub enum EvalStage {
     ConstraintJacobian,
     /// The Hessian of `lambda^T g` of a constraint.
     ConstraintHessian,
+    /// The solve of a constraint's auxiliary unknowns
+    /// ([`crate::Evaluator::solve_auxiliary`]).
+    AuxiliarySolve,
+    /// The multipliers of a constraint with auxiliary unknowns
+    /// ([`crate::Evaluator::auxiliary_multipliers`]).
+    AuxiliaryMultipliers,
 }
 
 impl std::fmt::Display for EvalStage {
@@ -68,6 +74,8 @@ impl std::fmt::Display for EvalStage {
             EvalStage::ConstraintValue => "constraint value",
             EvalStage::ConstraintJacobian => "constraint Jacobian",
             EvalStage::ConstraintHessian => "constraint Hessian",
+            EvalStage::AuxiliarySolve => "solve of the auxiliary unknowns",
+            EvalStage::AuxiliaryMultipliers => "auxiliary multipliers",
         })
     }
 }
@@ -165,6 +173,9 @@ struct ConstraintSlot {
     rows: usize,
     jac_map: Vec<usize>,
     hess_map: Vec<(usize, f64)>,
+    /// The binding's auxiliary inputs (local indices,
+    /// [`crate::Evaluator::auxiliary_inputs`]).
+    auxiliary: Vec<usize>,
 }
 
 /// A constraint binding's buffers: its own in an evaluation on two threads
@@ -172,7 +183,8 @@ struct ConstraintSlot {
 struct Scratch {
     /// The binding's inputs, gathered from `x`.
     x: Vec<f64>,
-    /// Its multipliers (Hessian evaluations).
+    /// Its multipliers (Hessian evaluations), or its share of the
+    /// Lagrangian's gradient ([`Assembly::auxiliary_multipliers`]).
     lambda: Vec<f64>,
     /// Its local values: rows, Jacobian or Hessian entries.
     out: Vec<f64>,
@@ -235,6 +247,17 @@ fn for_each_slot(
     2 * own
 }
 
+/// The evaluator of a constraint slot with auxiliary unknowns.
+fn auxiliary_evaluator<'a>(
+    prog: &'a MathematicalProgram,
+    slot: &ConstraintSlot,
+) -> Option<&'a dyn crate::Evaluator> {
+    match &prog.constraints[slot.binding].term {
+        ConstraintTerm::Generic(f) if !slot.auxiliary.is_empty() => Some(f.as_ref()),
+        _ => None,
+    }
+}
+
 /// The first failure, in binding order, of the slots' last evaluation.
 fn first_failure(scratch: &mut [Scratch]) -> Result<(), EvalFailure> {
     match scratch.iter_mut().find_map(|sc| sc.failure.take()) {
@@ -247,12 +270,13 @@ fn first_failure(scratch: &mut [Scratch]) -> Result<(), EvalFailure> {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EvalStats {
     /// Calls of each kind: objective, gradient, constraints, Jacobian,
-    /// Hessian.
-    pub calls: [u64; 5],
+    /// Hessian, auxiliary unknowns (their solves and multipliers,
+    /// [`Assembly::solve_auxiliary`]).
+    pub calls: [u64; 6],
     /// Total time spent in evaluations (user code and assembly).
     pub time: Duration,
     /// Time per kind, in the order of `calls`.
-    pub times: [Duration; 5],
+    pub times: [Duration; 6],
 }
 
 /// The kinds of evaluation, in the order of [`EvalStats::calls`].
@@ -263,6 +287,7 @@ enum Kind {
     Constraints,
     Jacobian,
     Hessian,
+    Auxiliary,
 }
 
 impl Kind {
@@ -312,13 +337,19 @@ pub struct Assembly<'p> {
     /// always sequential).
     split: Option<usize>,
     /// Per kind of evaluation ([`Kind::index`]; only the constraint kinds
-    /// are set): the sequential duration of the last one (module docs).
-    last: [Duration; 5],
+    /// and the auxiliary solves are set): the sequential duration of the
+    /// last one (module docs).
+    last: [Duration; 6],
     /// The sequential duration from which an evaluation is split.
     threshold: Duration,
     /// The costs' gathered inputs and local values.
     x_local: Vec<f64>,
     y_local: Vec<f64>,
+    /// Per variable: an auxiliary unknown of some constraint
+    /// ([`Assembly::solve_auxiliary`]).
+    pub auxiliary_variables: Vec<bool>,
+    /// Per row: a row of a constraint with auxiliary unknowns.
+    pub auxiliary_rows: Vec<bool>,
     /// Statistics of the evaluations done so far.
     pub stats: EvalStats,
 }
@@ -519,15 +550,42 @@ impl<'p> Assembly<'p> {
                 rows: p.rows,
                 jac_map: jac_slots[p.jac.clone()].to_vec(),
                 hess_map: hess_map(&p.hess),
+                auxiliary: match &prog.constraints[p.binding].term {
+                    ConstraintTerm::Generic(f) => {
+                        let nv = prog.constraints[p.binding].vars.len();
+                        let mut a = f.auxiliary_inputs();
+                        a.retain(|&k| k < nv);
+                        a.sort_unstable();
+                        a.dedup();
+                        a
+                    }
+                    _ => Vec::new(),
+                },
             })
             .collect::<Vec<_>>();
+        let mut auxiliary_variables = vec![false; n];
+        let mut auxiliary_rows = vec![false; row];
+        for slot in &constraints {
+            let vars = &prog.constraints[slot.binding].vars;
+            for &k in &slot.auxiliary {
+                auxiliary_variables[vars[k]] = true;
+            }
+            if !slot.auxiliary.is_empty() {
+                auxiliary_rows[slot.row_offset..slot.row_offset + slot.rows].fill(true);
+            }
+        }
+
         // A binding's buffer lengths: inputs, multipliers, local values.
         let lengths = |slot: &ConstraintSlot| {
             let con = &prog.constraints[slot.binding];
             let generic = matches!(con.term, ConstraintTerm::Generic(_));
             (
                 con.vars.len(),
-                if generic { slot.rows } else { 0 },
+                if generic {
+                    slot.rows.max(slot.auxiliary.len())
+                } else {
+                    0
+                },
                 slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len()),
             )
         };
@@ -564,10 +622,12 @@ impl<'p> Assembly<'p> {
             scratch,
             shared,
             split,
-            last: [Duration::ZERO; 5],
+            last: [Duration::ZERO; 6],
             threshold: PARALLEL_MIN_TIME,
             x_local: vec![0.0; max_in],
             y_local: vec![0.0; max_local],
+            auxiliary_variables,
+            auxiliary_rows,
             stats: EvalStats::default(),
         }
     }
@@ -622,6 +682,107 @@ impl<'p> Assembly<'p> {
                 v.max(self.x_lower[i]).min(self.x_upper[i])
             })
             .collect()
+    }
+
+    /// True when some constraint has auxiliary unknowns.
+    pub fn has_auxiliary(&self) -> bool {
+        self.constraints.iter().any(|s| !s.auxiliary.is_empty())
+    }
+
+    /// Solves every constraint's auxiliary unknowns for the other variables
+    /// of `x` ([`crate::Evaluator::solve_auxiliary`]) and writes them into
+    /// `solved` (its other entries are left alone; no two bindings may
+    /// share an auxiliary unknown). A constraint pass like the others: long
+    /// ones are split between two threads. Returns true when some binding
+    /// moved its unknowns; a failure (an error, a panic, a non-finite value)
+    /// is that of the first failing binding in binding order.
+    pub fn solve_auxiliary(&mut self, x: &[f64], solved: &mut [f64]) -> Result<bool, EvalFailure> {
+        self.timed(Kind::Auxiliary, |s| {
+            let prog = s.prog;
+            let mut changed = false;
+            s.constraint_pass(
+                Kind::Auxiliary,
+                |slot, sc| {
+                    sc.evaluated = false;
+                    let Some(f) = auxiliary_evaluator(prog, slot) else {
+                        return Ok(());
+                    };
+                    let con = &prog.constraints[slot.binding];
+                    let nv = con.vars.len();
+                    Self::gather(&mut sc.x[..nv], &con.vars, x);
+                    let mut moved = false;
+                    guarded(
+                        &con.name,
+                        EvalStage::AuxiliarySolve,
+                        &mut sc.x[..nv],
+                        |xl| {
+                            moved = f.solve_auxiliary(xl)?;
+                            Ok(())
+                        },
+                    )?;
+                    sc.evaluated = moved;
+                    Ok(())
+                },
+                |slot, sc| {
+                    if sc.evaluated {
+                        let vars = &prog.constraints[slot.binding].vars;
+                        for &k in &slot.auxiliary {
+                            solved[vars[k]] = sc.x[k];
+                        }
+                        changed = true;
+                    }
+                },
+            )?;
+            Ok(changed)
+        })
+    }
+
+    /// The multipliers of the rows of the constraints with auxiliary
+    /// unknowns ([`crate::Evaluator::auxiliary_multipliers`]) at `x`: `r`
+    /// is, per variable, the gradient of the Lagrangian without those rows;
+    /// the multipliers are written into their rows of `y` (rows of a
+    /// binding that has none are left alone).
+    pub fn auxiliary_multipliers(
+        &mut self,
+        x: &[f64],
+        r: &[f64],
+        y: &mut [f64],
+    ) -> Result<(), EvalFailure> {
+        self.timed(Kind::Auxiliary, |s| {
+            let prog = s.prog;
+            s.constraint_pass(
+                Kind::Auxiliary,
+                |slot, sc| {
+                    sc.evaluated = false;
+                    let Some(f) = auxiliary_evaluator(prog, slot) else {
+                        return Ok(());
+                    };
+                    let con = &prog.constraints[slot.binding];
+                    let nv = con.vars.len();
+                    Self::gather(&mut sc.x[..nv], &con.vars, x);
+                    let na = slot.auxiliary.len();
+                    for (v, &k) in sc.lambda[..na].iter_mut().zip(&slot.auxiliary) {
+                        *v = r[con.vars[k]];
+                    }
+                    let (xl, rz) = (&sc.x[..nv], &sc.lambda[..na]);
+                    let mut set = false;
+                    let out = &mut sc.out[..slot.rows];
+                    guarded(&con.name, EvalStage::AuxiliaryMultipliers, out, |o| {
+                        o.fill(0.0);
+                        set = f.auxiliary_multipliers(xl, rz, o)?;
+                        Ok(())
+                    })?;
+                    sc.evaluated = set;
+                    Ok(())
+                },
+                |slot, sc| {
+                    if sc.evaluated {
+                        y[slot.row_offset..slot.row_offset + slot.rows]
+                            .copy_from_slice(&sc.out[..slot.rows]);
+                    }
+                },
+            )
+        })
     }
 
     fn gather(x_local: &mut [f64], vars: &[usize], x: &[f64]) {

@@ -148,6 +148,48 @@ pub trait Evaluator: Send + Sync {
         let _ = (x, lambda, values);
         Err(EvalError::new("this evaluator has no Hessian"))
     }
+    /// The inputs that this evaluator's equations determine once the
+    /// others are fixed (its *auxiliary unknowns*, sorted; see
+    /// [`Evaluator::solve_auxiliary`]). Default: none.
+    fn auxiliary_inputs(&self) -> Vec<usize> {
+        Vec::new()
+    }
+    /// Moves the auxiliary inputs of `x` to where the equations hold for
+    /// the other inputs (for example by Newton's method from their values
+    /// in `x`), in place. Returns `Ok(false)` when it left `x` as it was,
+    /// and an error when it could not solve (the solver then treats the
+    /// point as a failed evaluation and shortens its step).
+    ///
+    /// An evaluator whose outputs are equations `F(q, z) = 0` that are
+    /// square and non-singular in some of its inputs `z` may offer this:
+    /// the interior-point method then keeps `z` on the solution of
+    /// `F(q, z) = 0` at every trial point (a feasible path for these
+    /// equations, or nonlinear elimination of `z`), while its Newton steps
+    /// still use the full sparse Jacobian and Hessian of `F`
+    /// ([`crate::InteriorPointSettings::solve_auxiliary`]). Default:
+    /// nothing to solve.
+    fn solve_auxiliary(&self, x: &mut [f64]) -> Result<bool, EvalError> {
+        let _ = x;
+        Ok(false)
+    }
+    /// The multipliers `y` of the outputs that make the Lagrangian
+    /// stationary in the auxiliary inputs: `J_z^T y = -r`, with `J_z` the
+    /// Jacobian's columns of the auxiliary inputs and `r` the gradient of
+    /// the rest of the Lagrangian (the objective, the other constraints and
+    /// the bound multipliers) over them, in the order of
+    /// [`Evaluator::auxiliary_inputs`]. These are the adjoint multipliers
+    /// of a bi-level method; the interior-point method sets them after
+    /// every step that [`Evaluator::solve_auxiliary`] moved. Returns
+    /// `Ok(false)` when the evaluator has none (then `y` is ignored).
+    fn auxiliary_multipliers(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        y: &mut [f64],
+    ) -> Result<bool, EvalError> {
+        let _ = (x, r, y);
+        Ok(false)
+    }
 }
 
 /// A vector function written once, generic over the scalar type, that the

@@ -122,10 +122,11 @@ pub struct SolverDetails {
     /// assembly); the rest of `wall_time` is the solver's own.
     pub eval_time: Duration,
     /// Evaluation calls: objective, gradient, constraints, Jacobian,
-    /// Hessian.
-    pub eval_calls: [u64; 5],
+    /// Hessian, auxiliary unknowns (solves and multipliers,
+    /// [`crate::Evaluator::solve_auxiliary`]).
+    pub eval_calls: [u64; 6],
     /// Time in each kind of evaluation, in the order of `eval_calls`.
-    pub eval_times: [Duration; 5],
+    pub eval_times: [Duration; 6],
     /// Largest violation of a constraint or bound at the returned point.
     pub primal_infeasibility: f64,
     /// Last dual infeasibility the solver reported (NaN where unknown).

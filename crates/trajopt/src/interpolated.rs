@@ -140,6 +140,37 @@ impl Evaluator for Interpolated {
         self.inner.eval(&g.x, y)
     }
 
+    /// The inner evaluator's auxiliary inputs other than the configuration.
+    fn auxiliary_inputs(&self) -> Vec<usize> {
+        self.inner
+            .auxiliary_inputs()
+            .into_iter()
+            .filter(|&k| k >= self.nq)
+            .map(|k| k + self.nq)
+            .collect()
+    }
+
+    fn solve_auxiliary(&self, x: &mut [f64]) -> Result<bool, EvalError> {
+        let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        self.inner_x(x, &mut g.x);
+        let changed = self.inner.solve_auxiliary(&mut g.x)?;
+        if changed {
+            x[2 * self.nq..].copy_from_slice(&g.x[self.nq..]);
+        }
+        Ok(changed)
+    }
+
+    fn auxiliary_multipliers(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        y: &mut [f64],
+    ) -> Result<bool, EvalError> {
+        let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        self.inner_x(x, &mut g.x);
+        self.inner.auxiliary_multipliers(&g.x, r, y)
+    }
+
     fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let b = &mut *g;

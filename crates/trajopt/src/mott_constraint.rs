@@ -36,9 +36,10 @@
 //! with `dd/du = I` for points.
 
 use crate::bodies::{CollisionBody, DirectionField, field_and_contraction, field_at};
+use mott_geometry::mott::FullUnknowns;
 use mott_kinematics::{JointKind, LinkId, Model, Workspace};
 use mott_program::{EvalError, Evaluator};
-use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, Vector3};
+use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, SVector, Vector3};
 use std::sync::{Arc, Mutex};
 
 /// Which statement of the MOTT conditions.
@@ -124,6 +125,9 @@ pub struct KnotMott {
     pairs: Vec<PairLayout>,
     jac_pattern: Vec<(usize, usize)>,
     hess_pattern: Vec<(usize, usize)>,
+    /// The pairs' unknowns are auxiliary unknowns
+    /// ([`KnotMott::with_auxiliary`]).
+    auxiliary: bool,
     scratch: Mutex<Scratch>,
 }
 
@@ -216,8 +220,20 @@ impl KnotMott {
             pairs: layouts,
             jac_pattern,
             hess_pattern,
+            auxiliary: false,
             scratch: Mutex::new(scratch),
         }
+    }
+
+    /// With `on` (and the full-rank form), the pairs' unknowns are the
+    /// evaluator's auxiliary unknowns ([`Evaluator::solve_auxiliary`]):
+    /// the interior-point backend solves them by the MOTT query at every
+    /// trial configuration and sets the equations' multipliers to the
+    /// adjoint ones, so that its iterates stay on the MOTT conditions. The
+    /// literal form (11 equations, 10 unknowns) has none.
+    pub fn with_auxiliary(mut self, on: bool) -> Self {
+        self.auxiliary = on && self.form == MottForm::Full;
+        self
     }
 
     /// The pairs, as indices into the bodies.
@@ -484,6 +500,81 @@ impl Evaluator for KnotMott {
             }
         }
         Ok(())
+    }
+
+    fn auxiliary_inputs(&self) -> Vec<usize> {
+        if self.auxiliary {
+            (self.nq..self.num_inputs()).collect()
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Solves each pair's full-rank conditions for its unknowns at the
+    /// configuration of `x`: Newton's method from the unknowns in `x`
+    /// ([`mott_geometry::MottSolver::refine`]), else the warm-started query
+    /// ([`mott_geometry::MottSolver::solve_from_unknowns`]); an error when
+    /// both fail for some pair.
+    fn solve_auxiliary(&self, x: &mut [f64]) -> Result<bool, EvalError> {
+        if !self.auxiliary {
+            return Ok(false);
+        }
+        let solver = mott_geometry::MottSolver::default();
+        let nz = self.form.unknowns();
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let (pa, pb) = self.pair_poses(&x[..self.nq], p)?;
+            let off = self.unknowns_offset(p);
+            let z = &mut x[off..off + nz];
+            let z0 = FullUnknowns::from_vector(&SVector::<f64, 12>::from_column_slice(z));
+            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+            let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
+            let solved = match solver.refine(sa, &pa, sb, &pb, z0) {
+                Some(s) => s,
+                None => solver
+                    .solve_from_unknowns(sa, &pa, sb, &pb, z0)
+                    .map_err(|e| {
+                        EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
+                    })?,
+            };
+            z.copy_from_slice(solved.unknowns.to_vector().as_slice());
+        }
+        Ok(true)
+    }
+
+    /// Per pair, `J_z^T y_p = -r_p` with the pair's 12 x 12 block `J_z`
+    /// (the Jacobian of the same equations at fixed poses,
+    /// [`mott_geometry::mott::full_residual_jacobian`]).
+    fn auxiliary_multipliers(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        y: &mut [f64],
+    ) -> Result<bool, EvalError> {
+        if !self.auxiliary {
+            return Ok(false);
+        }
+        let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let (pa, pb) = self.pair_poses(&x[..self.nq], p)?;
+            let off = self.unknowns_offset(p);
+            let z = FullUnknowns::from_vector(&SVector::<f64, 12>::from_column_slice(
+                &x[off..off + nz],
+            ));
+            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+            let (_, jz) = mott_geometry::mott::full_residual_jacobian(
+                ba.shape.as_ref(),
+                &pa,
+                bb.shape.as_ref(),
+                &pb,
+                &z,
+            );
+            let rp = SVector::<f64, 12>::from_column_slice(&r[p * nz..(p + 1) * nz]);
+            let Some(yp) = jz.transpose().lu().solve(&(-rp)) else {
+                return Ok(false);
+            };
+            y[p * nr..(p + 1) * nr].copy_from_slice(yp.as_slice());
+        }
+        Ok(true)
     }
 
     fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {

@@ -28,6 +28,17 @@
 //! start; an exact penalty, it has the same solutions as the hard bound
 //! whenever `w` exceeds the bound's multiplier and a feasible solution
 //! exists. A positive slack at the end is visible in the verification.
+//!
+//! **Auxiliary unknowns** (`mott` with the interior-point backend, the
+//! default; [`crate::SolveOptions::auxiliary_unknowns`]): each pair's
+//! unknowns `z = (u_a, u_b, a, phi, l_a, l_b)` are declared auxiliary
+//! unknowns of its MOTT conditions `F(q, z) = 0`
+//! ([`KnotMott::with_auxiliary`]). The backend re-solves them at every
+//! trial configuration of its line search and sets the conditions'
+//! multipliers to the adjoint ones after every step, so `F = 0` holds at
+//! every iterate and `phi` is the true offset of the trial configuration.
+//! The unknowns then get no boxes: those only kept their linear steps
+//! physical.
 
 use crate::bodies::CollisionBody;
 use crate::dcol_constraint::KnotDcol;
@@ -164,6 +175,9 @@ pub(crate) struct ProgramSpec<'a> {
     /// Let the solvers evaluate the constraints on two threads
     /// ([`MathematicalProgram::set_parallel_evaluation`]).
     pub parallel_evaluation: bool,
+    /// The MOTT unknowns are auxiliary unknowns of their evaluators
+    /// (module docs; the full-rank form only).
+    pub auxiliary: bool,
 }
 
 /// A built trajectory program.
@@ -236,7 +250,9 @@ impl TrajectoryProgram {
             guess,
             subknots,
             parallel_evaluation,
+            auxiliary,
         } = *spec;
+        let auxiliary = auxiliary && method.form() == Some(MottForm::Full);
         let (t_len, nq) = (scene.knots, scene.num_variables());
         let mut prog = MathematicalProgram::new();
         prog.set_parallel_evaluation(parallel_evaluation);
@@ -296,10 +312,13 @@ impl TrajectoryProgram {
             Some(g) => g.to_vec(),
             None => scene.straight_line(),
         };
-        let boxes = method
-            .form()
-            .map(|f| pair_boxes(scene, bodies, f))
-            .unwrap_or_default();
+        let boxes = match method.form() {
+            // Solved at every trial point, the unknowns need no boxes to
+            // keep their steps physical.
+            Some(f) if auxiliary => vec![PairBox::unbounded(f); scene.pairs.len()],
+            Some(f) => pair_boxes(scene, bodies, f),
+            None => Vec::new(),
+        };
         let ctx = Ctx {
             scene,
             model,
@@ -308,6 +327,7 @@ impl TrajectoryProgram {
             elastic,
             boxes: &boxes,
             nq,
+            auxiliary,
         };
         let all_pairs: Vec<usize> = (0..scene.pairs.len()).collect();
         let mut knots = Vec::new();
@@ -397,6 +417,7 @@ struct Ctx<'a> {
     elastic: Option<f64>,
     boxes: &'a [PairBox],
     nq: usize,
+    auxiliary: bool,
 }
 
 impl Ctx<'_> {
@@ -456,12 +477,10 @@ impl Ctx<'_> {
                     .collect();
                 let inputs =
                     Variables::concat(&std::iter::once(&qvars).chain(z.iter()).collect::<Vec<_>>());
-                let ev = wrap(Arc::new(KnotMott::new(
-                    self.model.clone(),
-                    self.bodies.clone(),
-                    &pairs,
-                    form,
-                )));
+                let ev = wrap(Arc::new(
+                    KnotMott::new(self.model.clone(), self.bodies.clone(), &pairs, form)
+                        .with_auxiliary(self.auxiliary),
+                ));
                 let constraint = prog.add_constraint_shared(ev, 0.0, 0.0, &inputs)?;
                 prog.set_description(&constraint, format!("MOTT conditions at {label}"))?;
                 let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
@@ -561,6 +580,18 @@ impl Ctx<'_> {
 pub(crate) struct PairBox {
     lo: Vec<f64>,
     hi: Vec<f64>,
+}
+
+impl PairBox {
+    /// No bounds (for unknowns solved at every trial point, where the
+    /// box has nothing to keep physical).
+    fn unbounded(form: MottForm) -> Self {
+        let nz = form.unknowns();
+        PairBox {
+            lo: vec![f64::NEG_INFINITY; nz],
+            hi: vec![f64::INFINITY; nz],
+        }
+    }
 }
 
 /// The bound on each component of the direction `a` (`|a| = 1` at a

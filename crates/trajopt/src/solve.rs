@@ -269,6 +269,16 @@ impl Default for SolveOptions {
 }
 
 impl SolveOptions {
+    /// True when the MOTT unknowns are solved at every trial point of the
+    /// solver (`mott` with the interior-point backend and its
+    /// [`InteriorPointSettings::solve_auxiliary`], the default; see
+    /// [`crate::problem`]).
+    pub fn auxiliary_unknowns(&self) -> bool {
+        self.method == Method::Mott
+            && self.backend == Backend::InteriorPoint
+            && self.interior_point.solve_auxiliary
+    }
+
     /// Checks every option; the error names the bad one.
     pub fn validate(&self) -> Result<(), TrajoptError> {
         let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
@@ -548,6 +558,7 @@ fn attempt(
                 guess: guess.as_deref(),
                 subknots: &[],
                 parallel_evaluation: options.parallel_evaluation,
+                auxiliary: options.auxiliary_unknowns(),
             },
         )?;
         let r = run_round(
@@ -584,6 +595,7 @@ fn attempt(
                 guess,
                 subknots,
                 parallel_evaluation: options.parallel_evaluation,
+                auxiliary: options.auxiliary_unknowns(),
             },
         )
     };

@@ -388,3 +388,90 @@ fn interpolated_derivatives() {
         assert_derivatives(&r, 1e-6, 1e-5, "interpolated knot evaluator");
     }
 }
+
+/// The MOTT unknowns as auxiliary unknowns: `solve_auxiliary` puts them on
+/// the MOTT conditions at any configuration (from rough values, and again
+/// after the configuration moved), and `auxiliary_multipliers` solves
+/// `J_z^T y = -r` with the evaluator's own Jacobian (which also checks that
+/// the geometry's 12 x 12 Jacobian it uses is the evaluator's `J_z`); the
+/// same through the interpolation wrapper.
+#[test]
+fn auxiliary_unknowns_solve_and_adjoint() {
+    use mott_trajopt::interpolated::Interpolated;
+    let m = Arc::new(model());
+    let bodies = bodies(&m, Smoothing::OneSided, false);
+    let pairs = [(0, 1), (0, 2), (2, 1)];
+    let nq = m.num_variables();
+    let plain = KnotMott::new(m.clone(), bodies.clone(), &pairs, MottForm::Full);
+    assert!(plain.auxiliary_inputs().is_empty());
+    let literal = KnotMott::new(m.clone(), bodies.clone(), &pairs, MottForm::Literal);
+    assert!(literal.with_auxiliary(true).auxiliary_inputs().is_empty());
+    let ev = KnotMott::new(m.clone(), bodies.clone(), &pairs, MottForm::Full).with_auxiliary(true);
+    assert_eq!(
+        ev.auxiliary_inputs(),
+        (nq..ev.num_inputs()).collect::<Vec<_>>()
+    );
+
+    let residual = |ev: &dyn Evaluator, x: &[f64]| {
+        let mut y = vec![0.0; ev.num_outputs()];
+        ev.eval(x, &mut y).unwrap();
+        y.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    };
+    let q = [0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
+    let mut x: Vec<f64> = q.to_vec();
+    for _ in &pairs {
+        x.extend([
+            0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 1.0, 0.0, 0.0, 0.1, 1.0, 1.0,
+        ]);
+    }
+    assert!(residual(&ev, &x) > 1e-2);
+    assert!(ev.solve_auxiliary(&mut x).unwrap());
+    assert_eq!(&x[..nq], &q, "the configuration is not an auxiliary input");
+    assert!(residual(&ev, &x) < 1e-10, "{}", residual(&ev, &x));
+    // The configuration moves: Newton from the old unknowns.
+    for v in x.iter_mut().take(nq) {
+        *v += 0.02;
+    }
+    assert!(residual(&ev, &x) > 1e-4);
+    ev.solve_auxiliary(&mut x).unwrap();
+    assert!(residual(&ev, &x) < 1e-10, "{}", residual(&ev, &x));
+
+    // The adjoint multipliers against the evaluator's Jacobian.
+    let check_adjoint = |ev: &dyn Evaluator, x: &[f64]| {
+        let aux = ev.auxiliary_inputs();
+        let r: Vec<f64> = (0..aux.len()).map(|k| ((k * 5) % 7) as f64 - 3.0).collect();
+        let mut y = vec![0.0; ev.num_outputs()];
+        assert!(ev.auxiliary_multipliers(x, &r, &mut y).unwrap());
+        let mut jac = vec![0.0; ev.jacobian_sparsity().len()];
+        ev.jacobian(x, &mut jac).unwrap();
+        let mut jty = vec![0.0; ev.num_inputs()];
+        for (&(row, col), v) in ev.jacobian_sparsity().iter().zip(&jac) {
+            jty[col] += v * y[row];
+        }
+        for (k, &i) in aux.iter().enumerate() {
+            assert!(
+                (jty[i] + r[k]).abs() < 1e-9 * (1.0 + r[k].abs()),
+                "input {i}: J^T y = {} against -r = {}",
+                jty[i],
+                -r[k]
+            );
+        }
+    };
+    check_adjoint(&ev, &x);
+
+    // Through the interpolation: `q(0.3)` between two configurations.
+    let inner: Arc<dyn Evaluator> = Arc::new(
+        KnotMott::new(m.clone(), bodies.clone(), &pairs, MottForm::Full).with_auxiliary(true),
+    );
+    let between = Interpolated::new(inner.clone(), nq, 0.3);
+    assert_eq!(
+        between.auxiliary_inputs(),
+        (2 * nq..between.num_inputs()).collect::<Vec<_>>()
+    );
+    let q1: Vec<f64> = q.iter().map(|v| v + 0.1).collect();
+    let mut xb: Vec<f64> = q.iter().chain(&q1).copied().collect();
+    xb.extend_from_slice(&x[nq..]);
+    assert!(between.solve_auxiliary(&mut xb).unwrap());
+    assert!(residual(&between, &xb) < 1e-10);
+    check_adjoint(&between, &xb);
+}

@@ -142,6 +142,17 @@ pub(super) struct Ipm<'a, 'p> {
     hess: Vec<f64>,
     // Trial point.
     wt: Vec<f64>,
+    /// The auxiliary unknowns among the variables (`solve_auxiliary` and
+    /// some constraint has them; empty otherwise, see the module docs):
+    /// the fraction to the boundary of the main line search does not limit
+    /// their steps, their solved values are checked instead.
+    auxiliary: Vec<bool>,
+    /// The rows of the constraints with auxiliary unknowns.
+    auxiliary_rows: Vec<bool>,
+    /// Scratch: the trial point's variables while the auxiliary unknowns
+    /// are solved, and the Lagrangian's gradient over them.
+    aux_x: Vec<f64>,
+    aux_r: Vec<f64>,
     gt: Vec<f64>,
     ct: Vec<f64>,
     ft: f64,
@@ -231,6 +242,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
         let asm = &*nlp.asm;
         let (n, m) = (asm.n, asm.m);
         let nw = n + m;
+        let (auxiliary, auxiliary_rows) = if set.solve_auxiliary && asm.has_auxiliary() {
+            (asm.auxiliary_variables.clone(), asm.auxiliary_rows.clone())
+        } else {
+            (Vec::new(), Vec::new())
+        };
         let row: Vec<Row> = (0..m)
             .map(|k| {
                 let (l, u) = (asm.g_lower[k], asm.g_upper[k]);
@@ -287,6 +303,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
             jac: vec![0.0; asm.jac_nnz()],
             hess: vec![0.0; asm.hess_nnz()],
             wt: z(),
+            aux_x: vec![0.0; if auxiliary.is_empty() { 0 } else { n }],
+            aux_r: vec![0.0; if auxiliary.is_empty() { 0 } else { n }],
+            auxiliary,
+            auxiliary_rows,
             gt: vec![0.0; m],
             ct: vec![0.0; m],
             ft: 0.0,
@@ -475,6 +495,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
             None => self.least_squares_multipliers(),
         }
+        self.set_auxiliary_multipliers();
         let avg = self.average_complementarity();
         if avg > 0.0 {
             self.mu_max = (MU_MAX_FACT * avg).min(MU_MAX);
@@ -1117,8 +1138,16 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// Largest step in `(0, 1]` keeping `w` a fraction `tau` inside its
     /// bounds.
     fn max_primal_step(&self, tau: f64) -> f64 {
+        self.max_primal_step_skipping(tau, &[])
+    }
+
+    /// [`Ipm::max_primal_step`] over the entries not marked in `skip`.
+    fn max_primal_step_skipping(&self, tau: f64, skip: &[bool]) -> f64 {
         let mut a: f64 = 1.0;
         for i in 0..self.n + self.m {
+            if skip.get(i).copied().unwrap_or(false) {
+                continue;
+            }
             let d = self.dw[i];
             if self.hl[i] && d < 0.0 {
                 a = a.min(-tau * self.sl(&self.w, i) / d);
@@ -1176,6 +1205,54 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
     }
 
+    /// Solves the auxiliary unknowns at the trial point `wt` (module
+    /// docs). False when the trial point is to be rejected: the solve
+    /// failed, or took an auxiliary unknown closer to a bound than the
+    /// fraction to the boundary allows.
+    fn solve_auxiliary_at_trial(&mut self) -> bool {
+        if self.auxiliary.is_empty() {
+            return true;
+        }
+        let n = self.n;
+        self.aux_x.copy_from_slice(&self.wt[..n]);
+        match self.nlp.solve_auxiliary(&self.wt[..n], &mut self.aux_x) {
+            Some(true) => self.wt[..n].copy_from_slice(&self.aux_x),
+            Some(false) => {}
+            None => return false,
+        }
+        let tau = self.tau;
+        (0..n).filter(|&i| self.auxiliary[i]).all(|i| {
+            let v = self.wt[i];
+            (!self.hl[i] || v - self.wl[i] >= (1.0 - tau) * self.sl(&self.w, i))
+                && (!self.hu[i] || self.wu[i] - v >= (1.0 - tau) * self.su(&self.w, i))
+        })
+    }
+
+    /// Sets the multipliers of the rows with auxiliary unknowns so that
+    /// the Lagrangian is stationary in those unknowns at `w` (module docs):
+    /// `J_z^T y_F = -r`, `r` the gradient over them of the objective, the
+    /// other rows and the bound multipliers. A failure leaves `y` as it is.
+    fn set_auxiliary_multipliers(&mut self) {
+        if self.auxiliary.is_empty() {
+            return;
+        }
+        let n = self.n;
+        for i in 0..n {
+            self.aux_r[i] = if self.auxiliary[i] {
+                self.grad[i] - self.zl[i] + self.zu[i]
+            } else {
+                0.0
+            };
+        }
+        for (e, (&row, &col)) in self.jr.iter().zip(&self.jc).enumerate() {
+            if self.auxiliary[col] && !self.auxiliary_rows[row] {
+                self.aux_r[col] += self.jac[e] * self.y[row];
+            }
+        }
+        let x = &self.w[..n];
+        self.nlp.auxiliary_multipliers(x, &self.aux_r, &mut self.y);
+    }
+
     fn in_filter(&self, theta: f64, phi: f64) -> bool {
         self.filter.iter().any(|&(t, p)| theta >= t && phi >= p)
     }
@@ -1228,7 +1305,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         self.barrier_gradient(self.mu, true);
         let dphi: f64 = self.bg.iter().zip(&self.dw).map(|(g, d)| g * d).sum();
         let reference = (theta0, phi0, dphi);
-        let alpha_max = self.max_primal_step(self.tau);
+        let alpha_max = self.max_primal_step_skipping(self.tau, &self.auxiliary);
         let alpha_min = if dphi < 0.0 {
             let mut a = GAMMA_THETA.min(GAMMA_PHI * theta0 / -dphi);
             if theta0 <= self.theta_min {
@@ -1248,7 +1325,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 return self.line_search_failed(theta0);
             }
             self.set_trial(alpha);
-            if !self.evaluate_trial() {
+            if !self.solve_auxiliary_at_trial() || !self.evaluate_trial() {
                 if self.nlp.fatal.is_some() {
                     return Err(Status::Panicked);
                 }
@@ -1376,6 +1453,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         if !self.nlp.grad(x, &mut self.grad) || !self.nlp.jac(x, &mut self.jac) {
             return Err(self.stop_for_failure());
         }
+        self.set_auxiliary_multipliers();
         Ok(())
     }
 
@@ -1604,6 +1682,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             return Err(self.stop_for_failure());
         }
         self.least_squares_multipliers();
+        self.set_auxiliary_multipliers();
         self.iter_after_restoration();
         Ok(())
     }

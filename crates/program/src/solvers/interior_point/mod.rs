@@ -43,6 +43,24 @@
 //!   the point; when it converges to
 //!   an infeasible stationary point, the problem is reported
 //!   [`SolutionResult::InfeasibleConstraints`].
+//! - **Auxiliary unknowns** (`solve_auxiliary`, on by default). A
+//!   constraint `F(q, z) = 0` that can solve itself for some of its inputs
+//!   `z` given the others ([`crate::Evaluator::solve_auxiliary`], for
+//!   example the contact points and normal of a distance query) has them
+//!   solved at every trial point of the line search: the Newton step
+//!   `(dq, dz)` comes from the full sparse KKT system as usual, the trial
+//!   point is `(q + alpha dq, z(q + alpha dq))`, so `F = 0` holds at every
+//!   iterate and the filter judges the other constraints at their true
+//!   values (a feasible path for `F`, or nonlinear elimination of `z`).
+//!   After every step the rows' multipliers are set to the adjoint ones,
+//!   `J_z^T y_F = -r` with `r` the rest of the Lagrangian's gradient in
+//!   `z` ([`crate::Evaluator::auxiliary_multipliers`]), so that the
+//!   Lagrangian is stationary in `z` and its Hessian is the one a bi-level
+//!   method would use. The fraction to the boundary does not cut `dz`
+//!   (which the solve replaces); a trial point where the solve fails, or
+//!   leaves `z` closer to a bound than the fraction to the boundary
+//!   allows, is rejected like a failed evaluation. Second-order
+//!   corrections and the restoration phase step `z` linearly, as without.
 //! - **Termination** uses Ipopt's scaled optimality error (and its
 //!   unscaled checks); the problem is scaled by Ipopt's gradient-based
 //!   rule (largest gradient entry 100 at the start).
@@ -145,6 +163,12 @@ pub struct InteriorPointSettings {
     /// Console output on stdout (`print_level`): 0 silent, 1 one line per
     /// iteration, 2 and 3 also line-search and regularization events.
     pub print_level: u8,
+    /// Solve the constraints' auxiliary unknowns at every trial point of
+    /// the line search and set their rows' multipliers after every step
+    /// (`solve_auxiliary`, "yes"/"no"; module docs,
+    /// [`crate::Evaluator::solve_auxiliary`]). Without constraints that
+    /// have auxiliary unknowns it changes nothing.
+    pub solve_auxiliary: bool,
 }
 
 impl Default for InteriorPointSettings {
@@ -166,6 +190,7 @@ impl Default for InteriorPointSettings {
             warm_start_mult_bound_push: 1e-3,
             nlp_scaling_max_gradient: 100.0,
             print_level: 0,
+            solve_auxiliary: true,
         }
     }
 }
@@ -260,6 +285,13 @@ impl InteriorPointSettings {
             "print_level" => {
                 self.print_level = u8::try_from(int()?)
                     .map_err(|_| bad(name, format!("must be 0..=3, got {value}")))?
+            }
+            "solve_auxiliary" => {
+                self.solve_auxiliary = match value {
+                    OptionValue::Str(s) if s == "yes" => true,
+                    OptionValue::Str(s) if s == "no" => false,
+                    _ => return Err(bad(name, format!("must be \"yes\" or \"no\", got {value}"))),
+                }
             }
             "mu_strategy" => {
                 self.mu_strategy = match value {

@@ -49,6 +49,38 @@ impl<'a, 'p> Nlp<'a, 'p> {
         }
     }
 
+    /// Solves the constraints' auxiliary unknowns at `x` into `solved`
+    /// ([`Assembly::solve_auxiliary`]; the scaling does not enter); `None`
+    /// when it failed (recorded).
+    pub fn solve_auxiliary(&mut self, x: &[f64], solved: &mut [f64]) -> Option<bool> {
+        match self.asm.solve_auxiliary(x, solved) {
+            Ok(changed) => Some(changed),
+            Err(f) => {
+                self.record(f);
+                None
+            }
+        }
+    }
+
+    /// The scaled multipliers of the rows with auxiliary unknowns, from
+    /// `r`, the scaled Lagrangian's gradient without those rows, written
+    /// into `y` (scaled). The evaluators see unscaled rows: with row scale
+    /// `s_k`, `J_scaled^T y = J^T (s y)`, so they give `s y`.
+    pub fn auxiliary_multipliers(&mut self, x: &[f64], r: &[f64], y: &mut [f64]) -> bool {
+        // Rows no binding sets stay NaN here, and keep their `y`.
+        self.lambda.fill(f64::NAN);
+        if let Err(f) = self.asm.auxiliary_multipliers(x, r, &mut self.lambda) {
+            self.record(f);
+            return false;
+        }
+        for ((yk, &u), &s) in y.iter_mut().zip(&self.lambda).zip(&self.row_scale) {
+            if !u.is_nan() {
+                *yk = u / s;
+            }
+        }
+        true
+    }
+
     /// Scaled objective.
     pub fn f(&mut self, x: &[f64]) -> Option<f64> {
         match self.asm.objective(x) {
