@@ -241,16 +241,23 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
 }
 
 /// A drone variant whose solve through the default continuation fails
-/// (every hard repair round at the iteration limit, measured 2026-12-15):
+/// when the MOTT unknowns are stepped linearly (`solve_auxiliary` off:
+/// every hard repair round at the iteration limit, measured 2026-12-15):
 /// safe mode solves it once more without the continuation, which certifies
-/// it, and says so in the report.
+/// it, and says so in the report. With the default options (the unknowns
+/// solved at every trial point) its first attempt is certified.
 #[test]
 fn a_failed_continuation_is_retried_without_it() {
     let text = include_str!("data/drone_variant_49.json");
     let scene = SceneLoader::new()
         .load_str(text, "drone_variant_49.json", None)
         .unwrap();
-    let o = run(&scene, &SolveOptions::default());
+    let default = run(&scene, &SolveOptions::default());
+    check_safe(&default, &scene);
+    assert!(default.report.first_attempt_failure.is_none());
+    let mut options = SolveOptions::default();
+    options.interior_point.solve_auxiliary = false;
+    let o = run(&scene, &options);
     check_safe(&o, &scene);
     let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
     assert!(first.contains("not certified"), "{first}");

@@ -36,6 +36,17 @@
 //! the calling thread's half), because handing work to a sleeping pool
 //! thread costs tens of microseconds. Costs are evaluated sequentially (a
 //! trajectory's are few and linear or quadratic).
+//!
+//! # Auxiliary unknowns
+//!
+//! A generic constraint may declare some of its inputs auxiliary unknowns
+//! ([`crate::Evaluator::auxiliary_inputs`]): [`Assembly::solve_auxiliary`]
+//! asks every such binding to solve them for its other inputs, and
+//! [`Assembly::auxiliary_multipliers`] for the multipliers of its rows
+//! that make the Lagrangian stationary in them; both are constraint passes
+//! like the evaluations (split between two threads when long, the
+//! results in binding order). An unknown that two bindings declare
+//! belongs to the first.
 
 use crate::evaluator::EvalError;
 use crate::program::{ConstraintTerm, CostTerm, MathematicalProgram};
@@ -542,7 +553,7 @@ impl<'p> Assembly<'p> {
                 grad_cols: p.grad_cols,
             })
             .collect();
-        let constraints = pending
+        let mut constraints = pending
             .into_iter()
             .map(|p| ConstraintSlot {
                 binding: p.binding,
@@ -563,10 +574,13 @@ impl<'p> Assembly<'p> {
                 },
             })
             .collect::<Vec<_>>();
+        // An auxiliary unknown belongs to the first binding that declares
+        // it: a later one does not write it.
         let mut auxiliary_variables = vec![false; n];
         let mut auxiliary_rows = vec![false; row];
-        for slot in &constraints {
+        for slot in &mut constraints {
             let vars = &prog.constraints[slot.binding].vars;
+            slot.auxiliary.retain(|&k| !auxiliary_variables[vars[k]]);
             for &k in &slot.auxiliary {
                 auxiliary_variables[vars[k]] = true;
             }
@@ -691,8 +705,9 @@ impl<'p> Assembly<'p> {
 
     /// Solves every constraint's auxiliary unknowns for the other variables
     /// of `x` ([`crate::Evaluator::solve_auxiliary`]) and writes them into
-    /// `solved` (its other entries are left alone; no two bindings may
-    /// share an auxiliary unknown). A constraint pass like the others: long
+    /// `solved` (its other entries are left alone; an unknown that two
+    /// bindings declare is written by the first). A constraint pass like
+    /// the others: long
     /// ones are split between two threads. Returns true when some binding
     /// moved its unknowns; a failure (an error, a panic, a non-finite value)
     /// is that of the first failing binding in binding order.
