@@ -240,12 +240,14 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
     }
 }
 
-/// A drone variant whose solve through the default continuation fails
-/// when the MOTT unknowns are stepped linearly (`solve_auxiliary` off:
-/// every hard repair round at the iteration limit, measured 2026-12-15):
-/// safe mode solves it once more without the continuation, which certifies
-/// it, and says so in the report. With the default options (the unknowns
-/// solved at every trial point) its first attempt is certified.
+/// A drone variant whose first attempt fails both ways, measured
+/// 2026-12-15, and whose retry from the other start certifies it:
+/// - by default (the MOTT unknowns solved at every trial point, no
+///   continuation) the first attempt is not certified after 15 rounds, and
+///   the retry through the curvature stage is;
+/// - with the unknowns stepped linearly (`solve_auxiliary` off) the attempt
+///   through the default continuation fails (every hard repair round at
+///   the iteration limit), and the retry without it is certified.
 #[test]
 fn a_failed_continuation_is_retried_without_it() {
     let text = include_str!("data/drone_variant_49.json");
@@ -254,7 +256,12 @@ fn a_failed_continuation_is_retried_without_it() {
         .unwrap();
     let default = run(&scene, &SolveOptions::default());
     check_safe(&default, &scene);
-    assert!(default.report.first_attempt_failure.is_none());
+    let first = default
+        .report
+        .first_attempt_failure
+        .as_deref()
+        .unwrap_or("");
+    assert!(first.contains("not certified"), "{first}");
     let mut options = SolveOptions::default();
     options.interior_point.solve_auxiliary = false;
     let o = run(&scene, &options);
@@ -282,16 +289,30 @@ fn a_failed_retry_reports_both_attempts() {
     assert!(!r.success);
     let failure = r.failure.as_deref().unwrap_or("");
     assert!(
-        failure.contains("solved again without the continuation"),
+        failure.contains("solved again through the continuation"),
         "{failure}"
     );
     assert!(r.first_attempt_failure.is_some());
-    // The continuation stage and one round, then one round without it.
+    // One round without a continuation (the default with the auxiliary
+    // solve), then the curvature stage and one round.
     assert_eq!(r.rounds, 3);
     assert_eq!(r.convergence.len(), r.iterations + r.rounds);
-    // Without the retry: the continuation stage and one round.
+    // Without the retry: the one round.
     options.retry_without_continuation = false;
     let o = run(&scene, &options);
-    assert_eq!(o.report.rounds, 2);
+    assert_eq!(o.report.rounds, 1);
     assert!(o.report.first_attempt_failure.is_none());
+    // With the unknowns stepped linearly the default has the stage: the
+    // stage and one round, then one round without it.
+    let mut linear = SolveOptions::default();
+    linear.safe_settings.max_rounds = 1;
+    linear.interior_point.solve_auxiliary = false;
+    let r = run(&scene, &linear).report;
+    assert!(!r.success);
+    let failure = r.failure.as_deref().unwrap_or("");
+    assert!(
+        failure.contains("solved again without the continuation"),
+        "{failure}"
+    );
+    assert_eq!(r.rounds, 3);
 }

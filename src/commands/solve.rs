@@ -89,8 +89,9 @@ pub struct SolveArgs {
     pub outer: bool,
     /// Continuation stages before the scene's bodies, comma-separated: `gF`
     /// (the scene's bodies with curvature floor F) or `SMOOTHING:RHO[:F]`;
-    /// `none` for no stage (default: `g1.0` for mott and mott-literal, none
-    /// for the bi-level methods).
+    /// `none` for no stage (default: none for mott with the interior-point
+    /// backend and for the bi-level methods, `g1.0` for mott-literal and
+    /// for mott with `--backend ipopt` or `--no-auxiliary-solve`).
     #[arg(long, value_delimiter = ',')]
     pub continuation: Vec<String>,
     /// Evaluate the constraints on the calling thread only (by default a
@@ -98,8 +99,9 @@ pub struct SolveArgs {
     /// same).
     #[arg(long)]
     pub sequential: bool,
-    /// In safe mode, do not solve again without the continuation when the
-    /// solve through it fails.
+    /// In safe mode, do not solve again from the other start (without the
+    /// continuation, or through it for `mott` with the auxiliary solve)
+    /// when the solve fails.
     #[arg(long)]
     pub no_retry: bool,
     /// With `--method mott` and the interior-point backend, do not solve
@@ -274,7 +276,7 @@ pub fn summary(r: &SolveReport) -> String {
         s.push_str(&format!("\n  {f}"));
     } else if let Some(f) = &r.first_attempt_failure {
         s.push_str(&format!(
-            "\n  solved again without the continuation; the first attempt: {f}"
+            "\n  solved again from the other start (retry); the first attempt: {f}"
         ));
     }
     s

@@ -55,14 +55,18 @@
 //! trajectory and multipliers; if it fails, it is solved once more from the
 //! user's start (the initial guess or the straight line).
 //!
-//! **Retry without continuation** (safe mode,
+//! **Retry from the other start** (safe mode,
 //! [`SolveOptions::retry_without_continuation`]): when the whole attempt
 //! through the continuation stages fails, the scene is solved once more
-//! without them. The continuation is a convergence aid and can set the path
-//! that fails (measured: drone variant 49 of `mott sweep`, every hard
+//! without them; when `mott` with the auxiliary solve (whose default has
+//! no stage) fails, it is solved once more through the curvature stage
+//! ([`curvature_stage`]). The continuation is a convergence aid and can
+//! set the path that fails, and so can its absence (measured: drone variant
+//! 49 of `mott sweep`: with the unknowns stepped linearly, every hard
 //! repair round at the iteration limit through `g1.0`, certified without
-//! it). The report's [`SolveReport::first_attempt_failure`] says why the
-//! first attempt failed; its counts and time cover both attempts.
+//! it; with the auxiliary solve, not certified without `g1.0`, certified
+//! through it). The report's [`SolveReport::first_attempt_failure`] says
+//! why the first attempt failed; its counts and time cover both attempts.
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -218,8 +222,10 @@ pub struct SolveOptions {
     /// evaluations are long enough (default `true`; the iterates are the
     /// same either way: `MathematicalProgram::set_parallel_evaluation`).
     pub parallel_evaluation: bool,
-    /// In safe mode, when the solve through the continuation stages fails,
-    /// solve once more without them (default `true`; see the module docs).
+    /// In safe mode, when the solve fails, solve once more from the other
+    /// start: without the continuation stages if it had them, through the
+    /// curvature stage if it had none by default (default `true`; see the
+    /// module docs). The name is that of its first use.
     pub retry_without_continuation: bool,
 }
 
@@ -387,19 +393,29 @@ pub struct SolveOutcome {
     pub subknots: Vec<SubKnot>,
 }
 
-/// The continuation a method uses by default: the single-level MOTT forms
-/// first solve with a strong curvature floor (round, well-conditioned
-/// bodies; measured: without it the drone does not converge from the
-/// straight line, with it drone and dual_arm do), the bi-level methods
-/// need none.
-pub fn default_continuation(method: Method) -> Vec<Stage> {
-    match method {
-        Method::Mott | Method::MottLiteral => vec![Stage {
-            smoothing: None,
-            rho: None,
-            curvature_floor: 1.0,
-        }],
+/// The continuation a solve uses by default. The single-level MOTT forms
+/// stepped as a general NLP first solve with a strong curvature floor
+/// ([`curvature_stage`]; measured: without it the drone does not converge
+/// from the straight line, with it drone and dual_arm do). `mott` with the
+/// auxiliary solve ([`SolveOptions::auxiliary_unknowns`]) and the bi-level
+/// methods need none (measured with the auxiliary solve: 40 / 253 / 150 /
+/// 196 iterations on the four scenes without it, 42 / 406 / 166 / 519
+/// with it); for them the stage is the retry's other start instead.
+pub fn default_continuation(options: &SolveOptions) -> Vec<Stage> {
+    match options.method {
+        Method::Mott if options.auxiliary_unknowns() => Vec::new(),
+        Method::Mott | Method::MottLiteral => vec![curvature_stage()],
         Method::Dcol | Method::MottBilevel => Vec::new(),
+    }
+}
+
+/// The continuation stage of the single-level forms: the scene's bodies
+/// with curvature floor 1 (rounder, better conditioned).
+pub fn curvature_stage() -> Stage {
+    Stage {
+        smoothing: None,
+        rho: None,
+        curvature_floor: 1.0,
     }
 }
 
@@ -453,15 +469,26 @@ pub fn solve(
     let stages = options
         .continuation
         .clone()
-        .unwrap_or_else(|| default_continuation(options.method));
+        .unwrap_or_else(|| default_continuation(options));
     let mut first = attempt(scene, options, &stages, started, Tally::default(), progress)?;
-    if first.report.success
-        || !options.safe
-        || !options.retry_without_continuation
-        || stages.is_empty()
-    {
-        return Ok(first);
-    }
+    // The other start: without the stages, or, for `mott` with the
+    // auxiliary solve and its default of none, through the curvature stage.
+    let other: Option<Vec<Stage>> = if !stages.is_empty() {
+        Some(Vec::new())
+    } else if options.continuation.is_none() && options.auxiliary_unknowns() {
+        Some(vec![curvature_stage()])
+    } else {
+        None
+    };
+    let other = match other {
+        Some(o) if !first.report.success && options.safe && options.retry_without_continuation => o,
+        _ => return Ok(first),
+    };
+    let again = if other.is_empty() {
+        "solved again without the continuation"
+    } else {
+        "solved again through the continuation"
+    };
     // The second attempt continues the first's counts and log; whichever
     // result is returned carries the second's totals.
     let tally = Tally {
@@ -469,7 +496,7 @@ pub fn solve(
         iterations: first.report.iterations,
         convergence: std::mem::take(&mut first.report.convergence),
     };
-    let mut second = attempt(scene, options, &[], started, tally, progress)?;
+    let mut second = attempt(scene, options, &other, started, tally, progress)?;
     let why = first.report.failure.clone().unwrap_or_default();
     if second.report.success {
         second.report.first_attempt_failure = Some(why);
@@ -479,7 +506,7 @@ pub fn solve(
     let mut out = first;
     let r = &mut out.report;
     r.failure = Some(format!(
-        "{why}; solved again without the continuation: {}",
+        "{why}; {again}: {}",
         second.report.failure.unwrap_or_default()
     ));
     r.first_attempt_failure = Some(why);
