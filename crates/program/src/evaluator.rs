@@ -179,7 +179,7 @@ pub trait Evaluator: Send + Sync {
     /// the bound multipliers) over them, in the order of
     /// [`Evaluator::auxiliary_inputs`]. These are the adjoint multipliers
     /// of a bi-level method; the interior-point method sets them after
-    /// every step that [`Evaluator::solve_auxiliary`] moved. Returns
+    /// every step (with [`Evaluator::solve_auxiliary`] on). Returns
     /// `Ok(false)` when the evaluator has none (then `y` is ignored).
     fn auxiliary_multipliers(
         &self,
