@@ -521,12 +521,8 @@ impl Evaluator for KnotMott {
         }
         let solver = mott_geometry::MottSolver::default();
         let nz = self.form.unknowns();
-        for (p, layout) in self.pairs.iter().enumerate() {
-            let (pa, pb) = self.pair_poses(&x[..self.nq], p)?;
-            let off = self.unknowns_offset(p);
-            let z = &mut x[off..off + nz];
-            let z0 = FullUnknowns::from_vector(&SVector::<f64, 12>::from_column_slice(z));
-            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+        for p in 0..self.pairs.len() {
+            let (ba, pa, bb, pb, z0) = self.full_pair_at(x, p)?;
             let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
             let solved = match solver.refine(sa, &pa, sb, &pb, z0) {
                 Some(s) => s,
@@ -536,7 +532,8 @@ impl Evaluator for KnotMott {
                         EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
                     })?,
             };
-            z.copy_from_slice(solved.unknowns.to_vector().as_slice());
+            let off = self.unknowns_offset(p);
+            x[off..off + nz].copy_from_slice(solved.unknowns.to_vector().as_slice());
         }
         Ok(true)
     }
@@ -554,13 +551,8 @@ impl Evaluator for KnotMott {
             return Ok(false);
         }
         let (nz, nr) = (self.form.unknowns(), self.form.rows());
-        for (p, layout) in self.pairs.iter().enumerate() {
-            let (pa, pb) = self.pair_poses(&x[..self.nq], p)?;
-            let off = self.unknowns_offset(p);
-            let z = FullUnknowns::from_vector(&SVector::<f64, 12>::from_column_slice(
-                &x[off..off + nz],
-            ));
-            let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
+        for p in 0..self.pairs.len() {
+            let (ba, pa, bb, pb, z) = self.full_pair_at(x, p)?;
             let (_, jz) = mott_geometry::mott::full_residual_jacobian(
                 ba.shape.as_ref(),
                 &pa,
@@ -836,6 +828,35 @@ impl KnotMott {
         let layout = &self.pairs[p];
         let pose = |b: usize| s.ws.pose(self.bodies[b].link).to_pose();
         Ok((pose(layout.a), pose(layout.b)))
+    }
+
+    /// Pair `p` at the inputs `x` of the full-rank form: its two bodies,
+    /// their world poses at the configuration, and its unknowns.
+    fn full_pair_at(
+        &self,
+        x: &[f64],
+        p: usize,
+    ) -> Result<
+        (
+            &CollisionBody,
+            mott_geometry::Pose,
+            &CollisionBody,
+            mott_geometry::Pose,
+            FullUnknowns,
+        ),
+        EvalError,
+    > {
+        let (pa, pb) = self.pair_poses(&x[..self.nq], p)?;
+        let off = self.unknowns_offset(p);
+        let z = SVector::<f64, 12>::from_column_slice(&x[off..off + self.form.unknowns()]);
+        let layout = &self.pairs[p];
+        Ok((
+            &self.bodies[layout.a],
+            pa,
+            &self.bodies[layout.b],
+            pb,
+            FullUnknowns::from_vector(&z),
+        ))
     }
 
     /// The bodies.
