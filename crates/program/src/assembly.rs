@@ -281,13 +281,14 @@ fn first_failure(scratch: &mut [Scratch]) -> Result<(), EvalFailure> {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EvalStats {
     /// Calls of each kind: objective, gradient, constraints, Jacobian,
-    /// Hessian, auxiliary unknowns (their solves and multipliers,
-    /// [`Assembly::solve_auxiliary`]).
-    pub calls: [u64; 6],
+    /// Hessian, the solves of the auxiliary unknowns
+    /// ([`Assembly::solve_auxiliary`]) and their multipliers
+    /// ([`Assembly::auxiliary_multipliers`]).
+    pub calls: [u64; 7],
     /// Total time spent in evaluations (user code and assembly).
     pub time: Duration,
     /// Time per kind, in the order of `calls`.
-    pub times: [Duration; 6],
+    pub times: [Duration; 7],
 }
 
 /// The kinds of evaluation, in the order of [`EvalStats::calls`].
@@ -299,6 +300,7 @@ enum Kind {
     Jacobian,
     Hessian,
     Auxiliary,
+    AuxiliaryMultipliers,
 }
 
 impl Kind {
@@ -347,10 +349,10 @@ pub struct Assembly<'p> {
     /// Where the second thread's half of `constraints` starts (`None`:
     /// always sequential).
     split: Option<usize>,
-    /// Per kind of evaluation ([`Kind::index`]; only the constraint kinds
-    /// and the auxiliary solves are set): the sequential duration of the
-    /// last one (module docs).
-    last: [Duration; 6],
+    /// Per kind of evaluation ([`Kind::index`]; the constraint passes set
+    /// theirs, the costs' stay zero): the sequential duration of the last
+    /// one (module docs).
+    last: [Duration; 7],
     /// The sequential duration from which an evaluation is split.
     threshold: Duration,
     /// The costs' gathered inputs and local values.
@@ -636,7 +638,7 @@ impl<'p> Assembly<'p> {
             scratch,
             shared,
             split,
-            last: [Duration::ZERO; 6],
+            last: [Duration::ZERO; 7],
             threshold: PARALLEL_MIN_TIME,
             x_local: vec![0.0; max_in],
             y_local: vec![0.0; max_local],
@@ -707,10 +709,10 @@ impl<'p> Assembly<'p> {
     /// of `x` ([`crate::Evaluator::solve_auxiliary`]) and writes them into
     /// `solved` (its other entries are left alone; an unknown that two
     /// bindings declare is written by the first). A constraint pass like
-    /// the others: long
-    /// ones are split between two threads. Returns true when some binding
-    /// moved its unknowns; a failure (an error, a panic, a non-finite value)
-    /// is that of the first failing binding in binding order.
+    /// the others: long ones are split between two threads. Returns true
+    /// when some binding moved its unknowns; a failure (an error, a panic,
+    /// a non-finite value) is that of the first failing binding in binding
+    /// order.
     pub fn solve_auxiliary(&mut self, x: &[f64], solved: &mut [f64]) -> Result<bool, EvalFailure> {
         self.timed(Kind::Auxiliary, |s| {
             let prog = s.prog;
@@ -763,10 +765,10 @@ impl<'p> Assembly<'p> {
         r: &[f64],
         y: &mut [f64],
     ) -> Result<(), EvalFailure> {
-        self.timed(Kind::Auxiliary, |s| {
+        self.timed(Kind::AuxiliaryMultipliers, |s| {
             let prog = s.prog;
             s.constraint_pass(
-                Kind::Auxiliary,
+                Kind::AuxiliaryMultipliers,
                 |slot, sc| {
                     sc.evaluated = false;
                     let Some(f) = auxiliary_evaluator(prog, slot) else {

@@ -122,11 +122,12 @@ pub struct SolverDetails {
     /// assembly); the rest of `wall_time` is the solver's own.
     pub eval_time: Duration,
     /// Evaluation calls: objective, gradient, constraints, Jacobian,
-    /// Hessian, auxiliary unknowns (solves and multipliers,
-    /// [`crate::Evaluator::solve_auxiliary`]).
-    pub eval_calls: [u64; 6],
+    /// Hessian, the solves of auxiliary unknowns
+    /// ([`crate::Evaluator::solve_auxiliary`]) and their multipliers
+    /// ([`crate::Evaluator::auxiliary_multipliers`]).
+    pub eval_calls: [u64; 7],
     /// Time in each kind of evaluation, in the order of `eval_calls`.
-    pub eval_times: [Duration; 6],
+    pub eval_times: [Duration; 7],
     /// Largest violation of a constraint or bound at the returned point.
     pub primal_infeasibility: f64,
     /// Last dual infeasibility the solver reported (NaN where unknown).
