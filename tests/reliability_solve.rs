@@ -320,6 +320,25 @@ fn an_initial_guess_of_the_wrong_shape_is_an_error() {
     }
 }
 
+/// A non-positive or non-finite active distance is an `InvalidOption`
+/// error naming `safe_settings`, before any solve.
+#[test]
+fn a_bad_active_distance_is_an_error() {
+    let scene = coarse("freebody", 6);
+    for d in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let mut options = SolveOptions::default();
+        options.safe_settings.active_distance = Some(d);
+        match solve(&scene, &options, &mut |_| {}) {
+            Err(TrajoptError::InvalidOption { name, message }) => {
+                assert_eq!(name, "safe_settings");
+                assert!(message.contains("active_distance"), "{message}");
+            }
+            Err(e) => panic!("wrong error: {e}"),
+            Ok(_) => panic!("active distance {d} was accepted"),
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Concurrency.
 

@@ -70,6 +70,38 @@ fn dual_arm_is_solved_safely() {
     check_safe(&o, &scene);
 }
 
+/// With the active set, the pairs far apart at the straight line get no
+/// constraint there: the program is smaller, the certificate the same.
+#[test]
+fn dual_arm_with_an_active_set_is_solved_safely() {
+    let scene = load_scene("dual_arm").unwrap();
+    let mut options = SolveOptions::default();
+    options.safe_settings.active_distance = Some(0.1);
+    let o = run(&scene, &options);
+    check_safe(&o, &scene);
+    // Some interior pair-knots never had a constraint (their offset is
+    // not reported), and every other one has its offset.
+    let start = scene.straight_line();
+    let mut left_out = 0;
+    for (p, pair) in o.report.pairs.iter().enumerate() {
+        for (t, qt) in start.iter().enumerate().take(scene.knots - 1).skip(1) {
+            let near_at_start = scene.exact_clearances(qt).unwrap()[p] < 0.1;
+            let added = o
+                .subknots
+                .iter()
+                .any(|k| k.s == 0.0 && k.pair == p && k.segment == t);
+            assert_eq!(
+                pair.phi[t].is_finite(),
+                near_at_start || added,
+                "{} knot {t}",
+                pair.name
+            );
+            left_out += usize::from(!pair.phi[t].is_finite());
+        }
+    }
+    assert!(left_out > 100, "{left_out} pair-knots left out");
+}
+
 #[test]
 fn dual_arm_bilevel_is_solved_safely() {
     let scene = load_scene("dual_arm").unwrap();

@@ -306,7 +306,7 @@ impl SmoothPolytope {
         let inv_m = 1.0 / m;
         let mut sum = 0.0;
         for k in 0..self.coef.len() {
-            sum += (slacks.get(k) * inv_m).powi(self.exponent);
+            sum += powi(slacks.get(k) * inv_m, self.exponent);
         }
         (slacks, m * sum.powf(1.0 / self.exponent as f64))
     }
@@ -326,7 +326,7 @@ impl SmoothPolytope {
         let mut hess = Matrix3::zeros();
         for (k, c) in self.coef.iter().enumerate() {
             let q = t_of(k) * inv_f;
-            let v = q.powi(n - 2);
+            let v = powi(q, n - 2);
             let w = v * q;
             grad += c * w;
             // symmetric rank-one update, upper triangle
@@ -371,8 +371,12 @@ impl SmoothPolytope {
             let q = t_of(k) * inv_f;
             // the same operations as `norm_eval` for grad and S, so that
             // the value, gradient and Hessian agree to the last bit
-            let p2 = q.powi(n - 2);
-            let p3 = if n > 2 { q.powi(n - 3) * c.dot(v) } else { 0.0 };
+            let p2 = powi(q, n - 2);
+            let p3 = if n > 2 {
+                powi(q, n - 3) * c.dot(v)
+            } else {
+                0.0
+            };
             grad += c * (p2 * q);
             for a in 0..3 {
                 let (ca, wa) = (c[a] * p2, c[a] * p3);
@@ -462,7 +466,7 @@ impl SmoothPolytope {
         self.coef
             .iter()
             .zip(&self.cst)
-            .map(|(c, d)| (c.dot(x) + d).powi(self.exponent))
+            .map(|(c, d)| powi(c.dot(x) + d, self.exponent))
             .sum::<f64>()
             - 1.0
     }
@@ -607,5 +611,52 @@ impl GenericShape for SmoothPolytope {
     /// The closed form of the module docs ([`SmoothPolytope::evaluate_third`]).
     fn third_contraction(&self, x: &Vector3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
         self.evaluate_third(x, v).3
+    }
+}
+
+/// `x^n` by repeated squaring, inlined: the operations of the `powi`
+/// library call (`__powidf2`) in its order, so bitwise its result
+/// (tested), without a call per facet and derivative in the hot loops.
+#[inline(always)]
+fn powi(mut x: f64, n: i32) -> f64 {
+    let mut p = n.unsigned_abs();
+    let mut r = 1.0;
+    loop {
+        if p & 1 != 0 {
+            r *= x;
+        }
+        p >>= 1;
+        if p == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 { 1.0 / r } else { r }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn inlined_powi_is_bitwise_the_library_call() {
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
+        };
+        let special = [0.0, -0.0, 1.0, -1.0, 1e-300, 1e300, f64::INFINITY, f64::NAN];
+        // a runtime exponent, so that `powi` stays the library call
+        let exponents: Vec<i32> = std::hint::black_box((-12..=40).collect());
+        for &n in &exponents {
+            for k in 0..200 {
+                let x = special.get(k).copied().unwrap_or_else(&mut next);
+                let (ours, lib) = (super::powi(x, n), x.powi(n));
+                assert!(
+                    ours.to_bits() == lib.to_bits() || (ours.is_nan() && lib.is_nan()),
+                    "{x}^{n}: {ours} against {lib}"
+                );
+            }
+        }
     }
 }

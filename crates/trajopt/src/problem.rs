@@ -125,13 +125,16 @@ pub(crate) enum Site {
     Between(usize, f64),
 }
 
-/// A collision constraint of one pair between two knots, added by the safe
-/// mode where the motion between the knots brings the pair into contact.
+/// A collision constraint of one pair that the safe mode added after the
+/// first build: between two knots, where the motion between them brings
+/// the pair into contact, or (`s = 0`) at knot `segment` itself, where the
+/// active set ([`crate::SafeSettings::active_distance`]) had left the pair
+/// out and a round brought it closer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SubKnot {
     /// The segment (from knot `segment` to `segment + 1`).
     pub segment: usize,
-    /// The fraction of the segment, in `(0, 1)`.
+    /// The fraction of the segment, in `[0, 1)`: 0 is knot `segment`.
     pub s: f64,
     /// The pair.
     pub pair: usize,
@@ -178,6 +181,9 @@ pub(crate) struct ProgramSpec<'a> {
     /// The MOTT unknowns are auxiliary unknowns of their evaluators
     /// (module docs; the full-rank form only).
     pub auxiliary: bool,
+    /// `active[p][t]`: pair `p` has a collision constraint at knot `t`
+    /// (`None`: every pair at every knot); the safe mode's active set.
+    pub active: Option<&'a [Vec<bool>]>,
 }
 
 /// A built trajectory program.
@@ -251,6 +257,7 @@ impl TrajectoryProgram {
             subknots,
             parallel_evaluation,
             auxiliary,
+            active,
         } = *spec;
         let auxiliary = auxiliary && method.form() == Some(MottForm::Full);
         let (t_len, nq) = (scene.knots, scene.num_variables());
@@ -332,20 +339,26 @@ impl TrajectoryProgram {
         let all_pairs: Vec<usize> = (0..scene.pairs.len()).collect();
         let mut knots = Vec::new();
         for t in 1..t_len.saturating_sub(1) {
-            let margin_t: Vec<f64> = (0..scene.pairs.len()).map(|p| margins[p][t]).collect();
-            knots.push(ctx.add(
-                &mut prog,
-                &q,
-                Site::Knot(t),
-                &all_pairs,
-                &margin_t,
-                &guess[t],
-            )?);
+            let pairs_t: Vec<usize> = match active {
+                Some(a) => all_pairs.iter().copied().filter(|&p| a[p][t]).collect(),
+                None => all_pairs.clone(),
+            };
+            if pairs_t.is_empty() {
+                continue;
+            }
+            let margin_t: Vec<f64> = pairs_t.iter().map(|&p| margins[p][t]).collect();
+            knots.push(ctx.add(&mut prog, &q, Site::Knot(t), &pairs_t, &margin_t, &guess[t])?);
         }
         let mut between = Vec::new();
         for sk in subknots {
-            let qs = crate::scene::interpolate(&guess[sk.segment], &guess[sk.segment + 1], sk.s);
-            let site = Site::Between(sk.segment, sk.s);
+            let (qs, site) = if sk.s == 0.0 {
+                (guess[sk.segment].clone(), Site::Knot(sk.segment))
+            } else {
+                (
+                    crate::scene::interpolate(&guess[sk.segment], &guess[sk.segment + 1], sk.s),
+                    Site::Between(sk.segment, sk.s),
+                )
+            };
             between.push(ctx.add(&mut prog, &q, site, &[sk.pair], &[sk.margin], &qs)?);
         }
         for (t, qt) in guess.iter().enumerate() {

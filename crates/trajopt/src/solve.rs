@@ -73,7 +73,7 @@ use crate::error::TrajoptError;
 use crate::problem::{Method, ProgramSpec, SubKnot, TrajectoryProgram, collision_bodies};
 use crate::report::{BodyJson, BodyKindJson, IterationJson, PairJson, PoseJson, SolveReport};
 use crate::scene::{BodyKind, Scene};
-use crate::verify::{Verification, verify};
+use crate::verify::{Verification, knot_clearances, verify};
 use mott_geometry::Smoothing;
 use mott_program::{
     InteriorPointSettings, InteriorPointSolver, IpoptSettings, IpoptSolver, IterationInfo,
@@ -94,6 +94,16 @@ pub struct SafeSettings {
     pub initial_margin: f64,
     /// Most solves (rounds) before giving up.
     pub max_rounds: usize,
+    /// The active set (m; `None`, the default: every pair at every knot).
+    /// With `Some(d)`, a pair gets a collision constraint at a knot only
+    /// where its exact distance at the start (the initial guess or the
+    /// straight line) is below `d`; the repair adds it at a knot (a
+    /// [`SubKnot`] at `s = 0`) once a round brings it closer than `d`.
+    /// The verification checks every pair at every knot and segment as
+    /// always, so the certificate is unchanged; what changes is the size of
+    /// the program (dual_arm: 450 pair-knots, 39 of them within 5 cm at
+    /// the solution). Safe mode only.
+    pub active_distance: Option<f64>,
 }
 
 impl Default for SafeSettings {
@@ -103,6 +113,7 @@ impl Default for SafeSettings {
             step: 5e-4,
             initial_margin: 1e-3,
             max_rounds: 15,
+            active_distance: None,
         }
     }
 }
@@ -294,6 +305,14 @@ impl SolveOptions {
                 "safe_settings",
                 format!("target >= 0, step > 0, initial_margin >= 0, max_rounds >= 1 (got {ss:?})"),
             );
+        }
+        if let Some(d) = ss.active_distance {
+            if !(d > 0.0 && d.is_finite()) {
+                return bad(
+                    "safe_settings",
+                    format!("active_distance must be positive and finite, got {d}"),
+                );
+            }
         }
         if !(self.curvature_floor >= 0.0 && self.curvature_floor.is_finite()) {
             return bad(
@@ -541,6 +560,9 @@ fn attempt(
     let (np, t_len) = (scene.pairs.len(), scene.knots);
     let base = if options.safe { ss.initial_margin } else { 0.0 };
     let mut margins = vec![vec![base; t_len]; np];
+    // The pairs constrained at each knot from the start (all, unless
+    // `SafeSettings::active_distance` is set); the repair adds the others.
+    let active = active_pairs(scene, options)?;
     let solver = match options.backend {
         Backend::InteriorPoint => {
             Nlp::Ip(InteriorPointSolver::new().with_settings(options.interior_point.clone()))
@@ -586,6 +608,7 @@ fn attempt(
                 subknots: &[],
                 parallel_evaluation: options.parallel_evaluation,
                 auxiliary: options.auxiliary_unknowns(),
+                active: active.as_deref(),
             },
         )?;
         let r = run_round(
@@ -623,6 +646,7 @@ fn attempt(
                 subknots,
                 parallel_evaluation: options.parallel_evaluation,
                 auxiliary: options.auxiliary_unknowns(),
+                active: active.as_deref(),
             },
         )
     };
@@ -704,7 +728,7 @@ fn attempt(
             safe: safe_now,
             subknots: subknots.len(),
         });
-        let phi = offsets(&tp, &result)?;
+        let phi = offsets(&tp, &result, np)?;
         let violation = elastic_violation(&tp, &result);
         let done = if options.safe {
             safe_now || rounds - first_round >= ss.max_rounds + stages.len()
@@ -740,6 +764,10 @@ fn attempt(
                 options.outer_sets,
                 &inset,
                 &mut seen,
+                active
+                    .as_deref()
+                    .zip(ss.active_distance)
+                    .filter(|_| options.safe),
             );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
@@ -785,7 +813,7 @@ fn attempt(
             let result = last_failure.clone().expect("a round ran");
             let trajectory = trajectory_of(&tp, &result);
             let verification = verify(scene, &trajectory)?;
-            let phi = offsets(&tp, &result)?;
+            let phi = offsets(&tp, &result, np)?;
             let violation = elastic_violation(&tp, &result);
             Best {
                 result,
@@ -860,6 +888,34 @@ fn attempt(
         result,
         subknots,
     })
+}
+
+/// `active[p][t]`: pair `p` is constrained at knot `t` from the first
+/// build. `None` (every pair everywhere) unless the safe mode has an
+/// [`SafeSettings::active_distance`] `d`: then the pairs closer than `d`
+/// at the start's knots (the initial guess or the straight line).
+fn active_pairs(
+    scene: &Scene,
+    options: &SolveOptions,
+) -> Result<Option<Vec<Vec<bool>>>, TrajoptError> {
+    let Some(d) = options
+        .safe_settings
+        .active_distance
+        .filter(|_| options.safe)
+    else {
+        return Ok(None);
+    };
+    let start = match &options.initial_guess {
+        Some(g) => g.clone(),
+        None => scene.straight_line(),
+    };
+    let clearance = knot_clearances(scene, &start)?;
+    Ok(Some(
+        clearance
+            .iter()
+            .map(|c| c.iter().map(|&x| x < d).collect())
+            .collect(),
+    ))
 }
 
 /// A round that solved, with what the report needs of it.
@@ -970,7 +1026,10 @@ const SLIDE_SEGMENTS: usize = 4;
 /// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
 /// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`;
 /// `seen[p][t]` is the largest local inset of pair `p` met where segment
-/// `t` was not certified, over the earlier rounds (updated here).
+/// `t` was not certified, over the earlier rounds (updated here);
+/// `active` is the active set of the first build and its distance
+/// ([`SafeSettings::active_distance`]), if any.
+#[allow(clippy::too_many_arguments)] // the repair's whole state, each used
 fn repair(
     margins: &mut [Vec<f64>],
     subknots: &mut Vec<SubKnot>,
@@ -979,6 +1038,7 @@ fn repair(
     outer: bool,
     inset: &dyn Fn(usize, usize, f64) -> f64,
     seen: &mut [Vec<f64>],
+    active: Option<(&[Vec<bool>], f64)>,
 ) -> bool {
     let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
     // The least margin at fraction `f` of segment `t` of pair `p`: the
@@ -1024,7 +1084,7 @@ fn repair(
             let raise = (s.target - seg).max(0.0) + s.step;
             let mut here: Vec<&mut SubKnot> = subknots
                 .iter_mut()
-                .filter(|k| k.pair == p && k.segment == t)
+                .filter(|k| k.pair == p && k.segment == t && k.s != 0.0)
                 .collect();
             if here.is_empty() {
                 // Sub-knots at the sampled minimum and spread over the
@@ -1053,6 +1113,32 @@ fn repair(
             }
         }
     }
+    // The active set: a pair left out at a knot gets its constraint there
+    // (a sub-knot at `s = 0`) once it comes closer than the distance; one
+    // that has it keeps the knot's margin.
+    if let Some((active, distance)) = active {
+        for (p, m) in margins.iter().enumerate() {
+            for t in 1..last {
+                if active[p][t] {
+                    continue;
+                }
+                let at_knot = |k: &&mut SubKnot| k.s == 0.0 && k.pair == p && k.segment == t;
+                match subknots.iter_mut().find(at_knot) {
+                    Some(k) => k.margin = m[t],
+                    None if v.clearance[p][t] < distance => {
+                        subknots.push(SubKnot {
+                            segment: t,
+                            s: 0.0,
+                            pair: p,
+                            margin: m[t],
+                        });
+                        added = true;
+                    }
+                    None => {}
+                }
+            }
+        }
+    }
     added
 }
 
@@ -1063,19 +1149,24 @@ fn trajectory_of(tp: &TrajectoryProgram, r: &MathematicalProgramResult) -> Vec<V
         .collect()
 }
 
-/// The solver's offset of every pair at every knot (`phi` of MOTT, `alpha
-/// - 1` of minimum scaling); NaN at the fixed end knots.
+/// The solver's offset of every pair at every knot (`phi` of MOTT, or
+/// `l (alpha - 1)` of minimum scaling), `np` pairs; NaN at the fixed end
+/// knots and where the active set left a pair out.
 fn offsets(
     tp: &TrajectoryProgram,
     r: &MathematicalProgramResult,
+    np: usize,
 ) -> Result<Vec<Vec<f64>>, TrajoptError> {
-    let t_len = tp.q.rows();
-    let np = tp
-        .knots
-        .first()
-        .map_or(0, |k| if k.z.is_empty() { 0 } else { k.z.len() });
-    let mut phi: Vec<Vec<f64>> = Vec::new();
-    for k in &tp.knots {
+    let mut phi = vec![vec![f64::NAN; tp.q.rows()]; np];
+    // The knots' constraints, and the pairs the active set added at knots.
+    let at_knots = tp.knots.iter().chain(
+        tp.between
+            .iter()
+            .zip(&tp.subknots)
+            .filter(|(_, sk)| sk.s == 0.0)
+            .map(|(k, _)| k),
+    );
+    for k in at_knots {
         let values: Vec<f64> = if k.z.is_empty() {
             let mut v = tp
                 .prog
@@ -1085,9 +1176,9 @@ fn offsets(
                     message: e.to_string(),
                 })?;
             // Remove the elastic slack: report the offset itself.
-            for (p, vp) in v.iter_mut().enumerate() {
-                if let Some(s) = k.slacks.get(p) {
-                    *vp -= r.get_solution_var(s);
+            for (i, vi) in v.iter_mut().enumerate() {
+                if let Some(s) = k.slacks.get(i) {
+                    *vi -= r.get_solution_var(s);
                 }
             }
             v
@@ -1096,11 +1187,10 @@ fn offsets(
                 .map(|z| r.get_solution_var(z[crate::mott_constraint::MottForm::PHI]))
                 .collect()
         };
-        if phi.is_empty() {
-            phi = vec![vec![f64::NAN; t_len]; values.len().max(np)];
-        }
-        for (p, v) in values.into_iter().enumerate() {
-            phi[p][k.knot] = v;
+        for (&p, v) in k.pairs.iter().zip(values) {
+            if let Some(row) = phi.get_mut(p) {
+                row[k.knot] = v;
+            }
         }
     }
     Ok(phi)
