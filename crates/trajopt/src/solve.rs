@@ -41,6 +41,12 @@
 //!    where it can make a narrow slot infeasible;
 //! 4. stop when every knot is clear and every segment certified.
 //!
+//! **Active set** ([`SafeSettings::active_distance`] `d`, off by default):
+//! the first build constrains a pair at a knot only where its exact
+//! distance at the start is below `d`; step 3 adds the pair's constraint at
+//! a knot (a sub-knot at `s = 0`) once a round brings it closer than `d`.
+//! The verification is the same, so is the certificate.
+//!
 //! The verification samples a segment that advancement does not certify
 //! ([`crate::verify::UNCERTIFIED_SAMPLES`]), so that the deficit the repair
 //! sees is the depth of the overlap, not the first contact.
