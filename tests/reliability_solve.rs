@@ -320,8 +320,9 @@ fn an_initial_guess_of_the_wrong_shape_is_an_error() {
     }
 }
 
-/// A non-positive or non-finite active distance is an `InvalidOption`
-/// error naming `safe_settings`, before any solve.
+/// A non-positive or non-finite active distance, or one without the safe
+/// mode, is an `InvalidOption` error naming `safe_settings`, before any
+/// solve.
 #[test]
 fn a_bad_active_distance_is_an_error() {
     let scene = coarse("freebody", 6);
@@ -336,6 +337,20 @@ fn a_bad_active_distance_is_an_error() {
             Err(e) => panic!("wrong error: {e}"),
             Ok(_) => panic!("active distance {d} was accepted"),
         }
+    }
+    // Without the safe mode nothing would add the pairs it leaves out.
+    let mut options = SolveOptions {
+        safe: false,
+        ..SolveOptions::default()
+    };
+    options.safe_settings.active_distance = Some(0.1);
+    match solve(&scene, &options, &mut |_| {}) {
+        Err(TrajoptError::InvalidOption { name, message }) => {
+            assert_eq!(name, "safe_settings");
+            assert!(message.contains("needs the safe mode"), "{message}");
+        }
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("the active set without the safe mode was accepted"),
     }
 }
 

@@ -121,6 +121,9 @@ pub(crate) enum MarginBinding {
 pub(crate) enum Site {
     /// At knot `t`.
     Knot(usize),
+    /// At knot `t`, for a pair the active set added there after the first
+    /// build (named apart from the knot's own constraint).
+    Added(usize),
     /// At fraction `s` of the segment from knot `t` to `t + 1`.
     Between(usize, f64),
 }
@@ -352,7 +355,7 @@ impl TrajectoryProgram {
         let mut between = Vec::new();
         for sk in subknots {
             let (qs, site) = if sk.s == 0.0 {
-                (guess[sk.segment].clone(), Site::Knot(sk.segment))
+                (guess[sk.segment].clone(), Site::Added(sk.segment))
             } else {
                 (
                     crate::scene::interpolate(&guess[sk.segment], &guess[sk.segment + 1], sk.s),
@@ -453,6 +456,7 @@ impl Ctx<'_> {
             .collect();
         let (label, knot, qvars, interp) = match site {
             Site::Knot(t) => (format!("knot {t}"), t, q.row(t), None),
+            Site::Added(t) => (format!("knot {t} (added)"), t, q.row(t), None),
             Site::Between(t, s) => (
                 format!("{s:.3} of segment {t}"),
                 t,
@@ -462,6 +466,7 @@ impl Ctx<'_> {
         };
         let tag = match site {
             Site::Knot(t) => format!("t{t}"),
+            Site::Added(t) => format!("t{t}+"),
             Site::Between(t, s) => format!("t{t}+{s:.3}"),
         };
         let wrap = |ev: Arc<dyn mott_program::Evaluator>| -> Arc<dyn mott_program::Evaluator> {

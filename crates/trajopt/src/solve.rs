@@ -108,7 +108,8 @@ pub struct SafeSettings {
     /// The verification checks every pair at every knot and segment as
     /// always, so the certificate is unchanged; what changes is the size of
     /// the program (dual_arm: 450 pair-knots, 39 of them within 5 cm at
-    /// the solution). Safe mode only.
+    /// the solution). Safe mode only ([`SolveOptions::validate`] rejects it
+    /// without).
     pub active_distance: Option<f64>,
 }
 
@@ -317,6 +318,13 @@ impl SolveOptions {
                 return bad(
                     "safe_settings",
                     format!("active_distance must be positive and finite, got {d}"),
+                );
+            }
+            if !self.safe {
+                return bad(
+                    "safe_settings",
+                    "active_distance needs the safe mode (its verification adds the pairs left out)"
+                        .into(),
                 );
             }
         }
@@ -770,10 +778,7 @@ fn attempt(
                 options.outer_sets,
                 &inset,
                 &mut seen,
-                active
-                    .as_deref()
-                    .zip(ss.active_distance)
-                    .filter(|_| options.safe),
+                active.as_deref().zip(ss.active_distance),
             );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
@@ -898,17 +903,14 @@ fn attempt(
 
 /// `active[p][t]`: pair `p` is constrained at knot `t` from the first
 /// build. `None` (every pair everywhere) unless the safe mode has an
-/// [`SafeSettings::active_distance`] `d`: then the pairs closer than `d`
-/// at the start's knots (the initial guess or the straight line).
+/// [`SafeSettings::active_distance`] `d` (validated to need the safe mode):
+/// then the pairs closer than `d` at the start's knots (the initial guess
+/// or the straight line).
 fn active_pairs(
     scene: &Scene,
     options: &SolveOptions,
 ) -> Result<Option<Vec<Vec<bool>>>, TrajoptError> {
-    let Some(d) = options
-        .safe_settings
-        .active_distance
-        .filter(|_| options.safe)
-    else {
+    let Some(d) = options.safe_settings.active_distance else {
         return Ok(None);
     };
     let start = match &options.initial_guess {
