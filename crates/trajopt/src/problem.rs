@@ -18,7 +18,10 @@
 //! every knot are initialized by the dedicated static MOTT query
 //! ([`mott_geometry::MottSolver`]) at the straight-line configuration.
 //! The end knots are fixed and checked free of collision when the scene is
-//! loaded, so they carry no collision constraint.
+//! loaded, so they carry no collision constraint. With the safe mode's
+//! active set ([`crate::SafeSettings::active_distance`])
+//! a knot's constraint covers only the pairs active there; the pairs added
+//! later are sub-knots at `s = 0`.
 //!
 //! **Elastic mode** (the default, as SNOPT's): each offset bound becomes
 //! `phi + s >= margin` with a slack `s >= 0` priced `w s` in the cost. The
