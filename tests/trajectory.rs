@@ -102,6 +102,30 @@ fn dual_arm_with_an_active_set_is_solved_safely() {
     assert!(left_out > 100, "{left_out} pair-knots left out");
 }
 
+/// With the active set, an elastic first solve that drives left-out pairs
+/// into overlap is solved again from the start with them (dual_arm
+/// variant 19 of the sweep: without the restart, 10 solves and 1373
+/// iterations).
+#[test]
+fn an_active_set_that_missed_overlaps_restarts_the_first_solve() {
+    let text = include_str!("data/dual_arm_variant_19.json");
+    let scene = mott::bundled::scene_loader()
+        .load_str(text, "dual_arm_variant_19.json", None)
+        .unwrap();
+    let mut options = SolveOptions::default();
+    options.safe_settings.active_distance = Some(0.1);
+    let o = run(&scene, &options);
+    check_safe(&o, &scene);
+    assert!(o.subknots.iter().any(|k| k.s == 0.0));
+    // Iterations are deterministic: 155 in 4 solves with the restart.
+    assert!(o.report.rounds <= 6, "{} solves", o.report.rounds);
+    assert!(
+        o.report.iterations < 400,
+        "{} iterations",
+        o.report.iterations
+    );
+}
+
 #[test]
 fn dual_arm_bilevel_is_solved_safely() {
     let scene = load_scene("dual_arm").unwrap();

@@ -678,6 +678,8 @@ fn attempt(
     };
     // The last round that solved, with its verification and sub-knots.
     let mut best: Option<Best> = None;
+    // Only elastic first solves so far (the active set's restarts, below).
+    let mut only_first_solves = true;
     let mut last_failure: Option<MathematicalProgramResult> = None;
     loop {
         let round = rounds;
@@ -769,6 +771,7 @@ fn attempt(
             ..
         } = best.as_ref().expect("just set");
         let inset = |p: usize, t: usize, f: f64| local_inset(scene, &bodies, &trajectory, p, t, f);
+        let before = subknots.len();
         let added = options.safe
             && repair(
                 &mut margins,
@@ -786,7 +789,20 @@ fn attempt(
                 x[s.index()] = 0.0;
             }
         }
-        if added {
+        // The active set added pairs that the elastic first solve, not
+        // seeing them, drove into overlap: its path says little, so the
+        // first solve is done again from the user's start with them
+        // (measured on dual_arm variant 19 of the sweep: 26 of 53 added
+        // pairs overlapped, and the hard rounds after it took 1373
+        // iterations; with the restart 155).
+        let overlapping_added = subknots[before..]
+            .iter()
+            .any(|k| k.s == 0.0 && verification.clearance[k.pair][k.segment] < 0.0);
+        if only_first_solves && overlapping_added && !tp.is_hard() {
+            tp = build(&margins, options.initial_guess.as_deref(), &subknots)?;
+            previous = None;
+        } else if added {
+            only_first_solves = false;
             // New constraints: a new program, started at this trajectory
             // (its MOTT unknowns re-solved there), hard from the start.
             tp = build(&margins, Some(&trajectory), &subknots)?;
@@ -801,6 +817,7 @@ fn attempt(
                 tp.prog.set_initial_guess(&all, &x0)?;
             }
         } else {
+            only_first_solves = false;
             tp.subknots.clone_from(&subknots);
             tp.set_margins(&margins)?;
             tp.set_hard(true)?;
