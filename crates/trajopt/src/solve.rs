@@ -45,7 +45,9 @@
 //! the first build constrains a pair at a knot only where its exact
 //! distance at the start is below `d`; step 3 adds the pair's constraint at
 //! a knot (a sub-knot at `s = 0`) once a round brings it closer than `d`.
-//! The verification is the same, so is the certificate.
+//! When pairs added after the elastic first solve overlap there, that
+//! solve is done again from the start with them. The verification is the
+//! same, so is the certificate.
 //!
 //! The verification samples a segment that advancement does not certify
 //! ([`crate::verify::UNCERTIFIED_SAMPLES`]), so that the deficit the repair
@@ -104,7 +106,9 @@ pub struct SafeSettings {
     /// With `Some(d)`, a pair gets a collision constraint at a knot only
     /// where its exact distance at the start (the initial guess or the
     /// straight line) is below `d`; the repair adds it at a knot (a
-    /// [`SubKnot`] at `s = 0`) once a round brings it closer than `d`.
+    /// [`SubKnot`] at `s = 0`) once a round brings it closer than `d`
+    /// (if the elastic first solve drove such pairs into overlap, it is
+    /// solved again from the start with them).
     /// The verification checks every pair at every knot and segment as
     /// always, so the certificate is unchanged; what changes is the size of
     /// the program (dual_arm: 450 pair-knots, 39 of them within 5 cm at
