@@ -326,31 +326,30 @@ fn an_initial_guess_of_the_wrong_shape_is_an_error() {
 #[test]
 fn a_bad_active_distance_is_an_error() {
     let scene = coarse("freebody", 6);
-    for d in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-        let mut options = SolveOptions::default();
-        options.safe_settings.active_distance = Some(d);
-        match solve(&scene, &options, &mut |_| {}) {
-            Err(TrajoptError::InvalidOption { name, message }) => {
-                assert_eq!(name, "safe_settings");
-                assert!(message.contains("active_distance"), "{message}");
-            }
-            Err(e) => panic!("wrong error: {e}"),
-            Ok(_) => panic!("active distance {d} was accepted"),
-        }
-    }
+    let mut cases: Vec<(SolveOptions, &str)> = [0.0, -0.1, f64::NAN, f64::INFINITY]
+        .into_iter()
+        .map(|d| {
+            let mut options = SolveOptions::default();
+            options.safe_settings.active_distance = Some(d);
+            (options, "active_distance must be positive")
+        })
+        .collect();
     // Without the safe mode nothing would add the pairs it leaves out.
-    let mut options = SolveOptions {
+    let mut unsafe_mode = SolveOptions {
         safe: false,
         ..SolveOptions::default()
     };
-    options.safe_settings.active_distance = Some(0.1);
-    match solve(&scene, &options, &mut |_| {}) {
-        Err(TrajoptError::InvalidOption { name, message }) => {
-            assert_eq!(name, "safe_settings");
-            assert!(message.contains("needs the safe mode"), "{message}");
+    unsafe_mode.safe_settings.active_distance = Some(0.1);
+    cases.push((unsafe_mode, "needs the safe mode"));
+    for (options, expected) in cases {
+        match solve(&scene, &options, &mut |_| {}) {
+            Err(TrajoptError::InvalidOption { name, message }) => {
+                assert_eq!(name, "safe_settings");
+                assert!(message.contains(expected), "{message}");
+            }
+            Err(e) => panic!("wrong error: {e}"),
+            Ok(_) => panic!("{:?} was accepted", options.safe_settings),
         }
-        Err(e) => panic!("wrong error: {e}"),
-        Ok(_) => panic!("the active set without the safe mode was accepted"),
     }
 }
 
