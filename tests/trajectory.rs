@@ -81,11 +81,15 @@ fn dual_arm_with_an_active_set_is_solved_safely() {
     check_safe(&o, &scene);
     // Some interior pair-knots never had a constraint (their offset is
     // not reported), and every other one has its offset.
-    let start = scene.straight_line();
+    let at_start: Vec<Vec<f64>> = scene
+        .straight_line()
+        .iter()
+        .map(|q| scene.exact_clearances(q).unwrap())
+        .collect();
     let mut left_out = 0;
     for (p, pair) in o.report.pairs.iter().enumerate() {
-        for (t, qt) in start.iter().enumerate().take(scene.knots - 1).skip(1) {
-            let near_at_start = scene.exact_clearances(qt).unwrap()[p] < 0.1;
+        for (t, c) in at_start.iter().enumerate().take(scene.knots - 1).skip(1) {
+            let near_at_start = c[p] < 0.1;
             let added = o
                 .subknots
                 .iter()

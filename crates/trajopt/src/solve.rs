@@ -81,7 +81,7 @@ use crate::error::TrajoptError;
 use crate::problem::{Method, ProgramSpec, SubKnot, TrajectoryProgram, collision_bodies};
 use crate::report::{BodyJson, BodyKindJson, IterationJson, PairJson, PoseJson, SolveReport};
 use crate::scene::{BodyKind, Scene};
-use crate::verify::{Verification, knot_clearances, verify};
+use crate::verify::{Verification, verify};
 use mott_geometry::Smoothing;
 use mott_program::{
     InteriorPointSettings, InteriorPointSolver, IpoptSettings, IpoptSolver, IterationInfo,
@@ -938,11 +938,14 @@ fn active_pairs(
         Some(g) => g.clone(),
         None => scene.straight_line(),
     };
-    let clearance = knot_clearances(scene, &start)?;
+    // The scene's exact clearances, per knot; transposed to [pair][knot].
+    let clearance = start
+        .iter()
+        .map(|q| scene.exact_clearances(q))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Some(
-        clearance
-            .iter()
-            .map(|c| c.iter().map(|&x| x < d).collect())
+        (0..scene.pairs.len())
+            .map(|p| clearance.iter().map(|c| c[p] < d).collect())
             .collect(),
     ))
 }

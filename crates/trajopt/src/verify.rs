@@ -110,63 +110,46 @@ fn speed_bound(model: &Model, scene: &Scene, b: usize, radius: f64, q0: &[f64], 
     bound
 }
 
-/// The exact signed distance of bodies `a` and `b` of `scene` at poses
-/// `pa`, `pb`; the error names the bodies.
-fn exact_distance(
-    scene: &Scene,
-    a: usize,
-    b: usize,
-    pa: &Pose,
-    pb: &Pose,
-) -> Result<f64, TrajoptError> {
-    polytope_distance(&scene.bodies[a].polytope, pa, &scene.bodies[b].polytope, pb)
-        .map(|d| d.phi)
-        .map_err(|e| TrajoptError::Evaluation {
-            context: format!(
-                "exact distance of `{}`-`{}`",
-                scene.bodies[a].name, scene.bodies[b].name
-            ),
-            message: e.to_string(),
-        })
-}
-
-/// `clearance[p][t]`: the exact signed distance of pair `p` at knot `t` of
-/// `trajectory` (the knots of [`verify`], without the segments).
-pub fn knot_clearances(
-    scene: &Scene,
-    trajectory: &[Vec<f64>],
-) -> Result<Vec<Vec<f64>>, TrajoptError> {
-    let poses: Vec<Vec<Pose>> = trajectory
-        .iter()
-        .map(|q| scene.body_poses(q))
-        .collect::<Result<_, _>>()?;
-    scene
-        .pairs
-        .iter()
-        .map(|&(a, b)| {
-            poses
-                .iter()
-                .map(|pt| exact_distance(scene, a, b, &pt[a], &pt[b]))
-                .collect()
-        })
-        .collect()
-}
-
 /// Verifies `trajectory` (one configuration per knot) on `scene`'s exact
 /// polytopes.
 pub fn verify(scene: &Scene, trajectory: &[Vec<f64>]) -> Result<Verification, TrajoptError> {
     let np = scene.pairs.len();
     let knots = trajectory.len();
+    let fail = |context: String, e: &dyn std::fmt::Display| TrajoptError::Evaluation {
+        context,
+        message: e.to_string(),
+    };
+    let poses: Vec<Vec<Pose>> = trajectory
+        .iter()
+        .map(|q| scene.body_poses(q))
+        .collect::<Result<_, _>>()?;
     let radii: Vec<f64> = (0..scene.bodies.len())
         .map(|b| body_radius(scene, b))
         .collect();
     let mut v = Verification {
-        clearance: knot_clearances(scene, trajectory)?,
+        clearance: vec![vec![0.0; knots]; np],
         segment_min: vec![vec![f64::INFINITY; knots.saturating_sub(1)]; np],
         certified: vec![vec![false; knots.saturating_sub(1)]; np],
         segment_argmin: vec![vec![0.0; knots.saturating_sub(1)]; np],
     };
-    let dist = |a: usize, b: usize, pa: &Pose, pb: &Pose| exact_distance(scene, a, b, pa, pb);
+    let dist = |a: usize, b: usize, pa: &Pose, pb: &Pose| -> Result<f64, TrajoptError> {
+        polytope_distance(&scene.bodies[a].polytope, pa, &scene.bodies[b].polytope, pb)
+            .map(|d| d.phi)
+            .map_err(|e| {
+                fail(
+                    format!(
+                        "exact distance of `{}`-`{}`",
+                        scene.bodies[a].name, scene.bodies[b].name
+                    ),
+                    &e,
+                )
+            })
+    };
+    for (p, &(a, b)) in scene.pairs.iter().enumerate() {
+        for (t, pt) in poses.iter().enumerate() {
+            v.clearance[p][t] = dist(a, b, &pt[a], &pt[b])?;
+        }
+    }
     let mut q = vec![0.0; scene.num_variables()];
     for t in 0..knots.saturating_sub(1) {
         let (q0, q1) = (&trajectory[t], &trajectory[t + 1]);
