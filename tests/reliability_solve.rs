@@ -5,7 +5,7 @@
 //! and the Ipopt backend, get exactly the serial results.
 
 use mott::trajopt::scene::{Scene, SceneLoader};
-use mott::trajopt::{Backend, SolveOptions, SolveOutcome, TrajoptError, solve};
+use mott::trajopt::{ActiveSet, Backend, SolveOptions, SolveOutcome, TrajoptError, solve};
 
 fn loader() -> SceneLoader {
     let mut l = SceneLoader::new();
@@ -330,8 +330,8 @@ fn a_bad_active_distance_is_an_error() {
         .into_iter()
         .map(|d| {
             let mut options = SolveOptions::default();
-            options.safe_settings.active_distance = Some(d);
-            (options, "active_distance must be positive")
+            options.safe_settings.active_set = ActiveSet::Within(d);
+            (options, "distance must be positive")
         })
         .collect();
     // Without the safe mode nothing would add the pairs it leaves out.
@@ -339,7 +339,7 @@ fn a_bad_active_distance_is_an_error() {
         safe: false,
         ..SolveOptions::default()
     };
-    unsafe_mode.safe_settings.active_distance = Some(0.1);
+    unsafe_mode.safe_settings.active_set = ActiveSet::Within(0.1);
     cases.push((unsafe_mode, "needs the safe mode"));
     for (options, expected) in cases {
         match solve(&scene, &options, &mut |_| {}) {

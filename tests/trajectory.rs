@@ -8,7 +8,7 @@
 
 use mott::bundled::load_scene;
 use mott::trajopt::scene::{Scene, SceneLoader};
-use mott::trajopt::{Backend, Method, SolveOptions, SolveOutcome, solve};
+use mott::trajopt::{ActiveSet, Backend, Method, SolveOptions, SolveOutcome, solve};
 
 fn run(scene: &Scene, options: &SolveOptions) -> SolveOutcome {
     solve(scene, options, &mut |_| {}).expect("the solve runs")
@@ -52,6 +52,8 @@ fn freebody_is_solved_safely() {
     let scene = load_scene("freebody").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
+    // 18 interior pair-knots: the default active set is every pair.
+    assert_eq!(o.report.active_distance, None);
     // The boxes swap places: they had to go around each other.
     assert!(o.report.cost > 20.84, "{}", o.report.cost);
 }
@@ -61,24 +63,32 @@ fn drone_is_solved_safely() {
     let scene = load_scene("drone").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
+    // 190 interior pair-knots: the default active set leaves pairs out.
+    assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
 }
 
+/// Every pair at every knot (the default active set is `auto`, which
+/// leaves pairs out on dual_arm).
 #[test]
-fn dual_arm_is_solved_safely() {
+fn dual_arm_with_every_pair_is_solved_safely() {
+    let scene = load_scene("dual_arm").unwrap();
+    let mut options = SolveOptions::default();
+    options.safe_settings.active_set = ActiveSet::All;
+    let o = run(&scene, &options);
+    check_safe(&o, &scene);
+    assert_eq!(o.report.active_distance, None);
+    assert!(o.subknots.iter().all(|k| k.s > 0.0));
+}
+
+/// With the active set (the default `auto` on dual_arm's 420 interior
+/// pair-knots), the pairs far apart at the straight line get no
+/// constraint there: the program is smaller, the certificate the same.
+#[test]
+fn dual_arm_is_solved_safely_with_the_default_active_set() {
     let scene = load_scene("dual_arm").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
-}
-
-/// With the active set, the pairs far apart at the straight line get no
-/// constraint there: the program is smaller, the certificate the same.
-#[test]
-fn dual_arm_with_an_active_set_is_solved_safely() {
-    let scene = load_scene("dual_arm").unwrap();
-    let mut options = SolveOptions::default();
-    options.safe_settings.active_distance = Some(0.1);
-    let o = run(&scene, &options);
-    check_safe(&o, &scene);
+    assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
     // Some interior pair-knots never had a constraint (their offset is
     // not reported), and every other one has its offset.
     let at_start: Vec<Vec<f64>> = scene
@@ -89,7 +99,7 @@ fn dual_arm_with_an_active_set_is_solved_safely() {
     let mut left_out = 0;
     for (p, pair) in o.report.pairs.iter().enumerate() {
         for (t, c) in at_start.iter().enumerate().take(scene.knots - 1).skip(1) {
-            let near_at_start = c[p] < 0.1;
+            let near_at_start = c[p] < ActiveSet::AUTO_DISTANCE;
             let added = o
                 .subknots
                 .iter()
@@ -116,10 +126,9 @@ fn an_active_set_that_missed_overlaps_restarts_the_first_solve() {
     let scene = mott::bundled::scene_loader()
         .load_str(text, "dual_arm_variant_19.json", None)
         .unwrap();
-    let mut options = SolveOptions::default();
-    options.safe_settings.active_distance = Some(0.1);
-    let o = run(&scene, &options);
+    let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
+    assert_eq!(o.report.active_distance, Some(0.1));
     assert!(o.subknots.iter().any(|k| k.s == 0.0));
     // Iterations are deterministic: 155 in 4 solves with the restart.
     assert!(o.report.rounds <= 6, "{} solves", o.report.rounds);
@@ -301,9 +310,11 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
 }
 
 /// A drone variant whose first attempt fails both ways, measured
-/// 2026-12-15, and whose retry from the other start certifies it:
-/// - by default (the MOTT unknowns solved at every trial point, no
-///   continuation) the first attempt is not certified after 15 rounds, and
+/// 2026-12-15, and whose retry from the other start certifies it, with
+/// every pair at every knot (the retry is what this tests; with the default
+/// active set the first attempt is certified, in 205 iterations):
+/// - with the MOTT unknowns solved at every trial point and no
+///   continuation, the first attempt is not certified after 15 rounds, and
 ///   the retry through the curvature stage is;
 /// - with the unknowns stepped linearly (`solve_auxiliary` off) the attempt
 ///   through the default continuation fails (every hard repair round at
@@ -314,15 +325,17 @@ fn a_failed_continuation_is_retried_without_it() {
     let scene = SceneLoader::new()
         .load_str(text, "drone_variant_49.json", None)
         .unwrap();
-    let default = run(&scene, &SolveOptions::default());
-    check_safe(&default, &scene);
-    let first = default
+    let mut every_pair = SolveOptions::default();
+    every_pair.safe_settings.active_set = ActiveSet::All;
+    let auxiliary = run(&scene, &every_pair);
+    check_safe(&auxiliary, &scene);
+    let first = auxiliary
         .report
         .first_attempt_failure
         .as_deref()
         .unwrap_or("");
     assert!(first.contains("not certified"), "{first}");
-    let mut options = SolveOptions::default();
+    let mut options = every_pair;
     options.interior_point.solve_auxiliary = false;
     let o = run(&scene, &options);
     check_safe(&o, &scene);

@@ -4,7 +4,7 @@
 //! mott solve SCENE [--method mott|mott-literal|mott-bilevel|dcol] [--rho N]
 //!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
-//!                  [--outer] [--continuation STAGES] [--active-distance D] [--verbose]
+//!                  [--outer] [--continuation STAGES] [--active-distance D|all|auto] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -18,7 +18,9 @@
 use super::CmdResult;
 use super::progress::Progress;
 use mott_geometry::Smoothing;
-use mott_trajopt::{Backend, Method, ProgressEvent, SolveOptions, SolveReport, Stage, solve};
+use mott_trajopt::{
+    ActiveSet, Backend, Method, ProgressEvent, SolveOptions, SolveReport, Stage, solve,
+};
 use std::path::PathBuf;
 
 /// Arguments of `mott solve`.
@@ -110,12 +112,14 @@ pub struct SolveArgs {
     /// program solved as a general NLP, as before 2026-12-15).
     #[arg(long)]
     pub no_auxiliary_solve: bool,
-    /// In safe mode, the active set (m): a pair gets a collision constraint
-    /// at a knot only where it is closer than D at the start, or once a
-    /// round brings it closer than D (default: every pair at every knot).
-    /// The verification still checks every pair.
-    #[arg(long, value_name = "D")]
-    pub active_distance: Option<f64>,
+    /// In safe mode, the active set: with a distance D (m), a pair gets a
+    /// collision constraint at a knot only where it is closer than D at the
+    /// start, or once a round brings it closer than D; `all`: every pair at
+    /// every knot; `auto` (the default): D = 0.1 on scenes with at least 100
+    /// interior pair-knots (drone, dual_arm), `all` on smaller ones. The
+    /// verification still checks every pair.
+    #[arg(long, value_name = "D|all|auto", default_value = "auto")]
+    pub active_distance: ActiveSet,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -204,7 +208,7 @@ impl SolveArgs {
         options.parallel_evaluation = !self.sequential;
         options.retry_without_continuation = !self.no_retry;
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
-        options.safe_settings.active_distance = self.active_distance;
+        options.safe_settings.active_set = self.active_distance;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()

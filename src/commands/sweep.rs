@@ -4,7 +4,7 @@
 //! ```text
 //! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
-//!            [--active-distance D]
+//!            [--active-distance D|all|auto]
 //! ```
 //!
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
@@ -24,7 +24,7 @@
 //!
 //! Every kept variant is solved with `SolveOptions::default()` (safe
 //! mode, MOTT; with `--sequential`, its evaluations on one thread; with
-//! `--active-distance D`, the safe mode's active set). The
+//! `--active-distance`, the safe mode's active set, `auto` by default). The
 //! table gives the success rate (success: the solver
 //! converged and the exact clearance is certified non-negative at and
 //! between the knots), the distribution of the exact clearance, the spread
@@ -38,7 +38,7 @@
 use super::CmdResult;
 use super::progress::BatchProgress;
 use mott_trajopt::scene::{JointValues, SceneError, SceneFile};
-use mott_trajopt::{SolveOptions, solve};
+use mott_trajopt::{ActiveSet, SolveOptions, solve};
 use serde::Serialize;
 
 /// Arguments of `mott sweep`.
@@ -77,10 +77,10 @@ pub struct Args {
     /// --sequential`; the results are the same, the times change).
     #[arg(long)]
     pub sequential: bool,
-    /// The safe mode's active set (m; as `mott solve --active-distance`):
-    /// a pair is constrained at a knot only once it is closer than this.
-    #[arg(long, value_name = "D")]
-    pub active_distance: Option<f64>,
+    /// The safe mode's active set, as `mott solve --active-distance`: a
+    /// distance D (m), `all` or `auto` (the default).
+    #[arg(long, value_name = "D|all|auto", default_value = "auto")]
+    pub active_distance: ActiveSet,
 }
 
 /// Draws per variant before giving up.
@@ -296,7 +296,7 @@ fn run_variant(
         parallel_evaluation: !args.sequential,
         ..SolveOptions::default()
     };
-    options.safe_settings.active_distance = args.active_distance;
+    options.safe_settings.active_set = args.active_distance;
     match solve(&scene, &options, &mut |_| {}) {
         Ok(o) => {
             let rep = o.report;
@@ -388,11 +388,6 @@ pub fn run(args: Args) -> CmdResult {
     }
     if !(args.joint_spread.is_finite() && args.joint_spread >= 0.0) {
         return Err(format!("--joint-spread must be >= 0, got {}", args.joint_spread).into());
-    }
-    if let Some(d) = args.active_distance {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(format!("--active-distance must be > 0, got {d}").into());
-        }
     }
     let families: [(&'static str, usize); 2] = [("drone", args.drone), ("dual_arm", args.dual_arm)];
     let total: usize = families.iter().map(|f| f.1).sum();
@@ -526,7 +521,7 @@ mod tests {
             quiet: true,
             save_failures: None,
             sequential: false,
-            active_distance: None,
+            active_distance: ActiveSet::Auto,
         }
     }
 

@@ -64,7 +64,7 @@ pub use problem::SubKnot;
 pub use reduced_constraint::KnotMottReduced;
 pub use report::SolveReport;
 pub use solve::{
-    Backend, ProgressEvent, SafeSettings, SolveOptions, SolveOutcome, Stage, curvature_stage,
-    default_continuation, solve,
+    ActiveSet, Backend, ProgressEvent, SafeSettings, SolveOptions, SolveOutcome, Stage,
+    curvature_stage, default_continuation, solve,
 };
 pub use verify::Verification;

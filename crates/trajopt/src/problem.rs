@@ -19,7 +19,7 @@
 //! ([`mott_geometry::MottSolver`]) at the straight-line configuration.
 //! The end knots are fixed and checked free of collision when the scene is
 //! loaded, so they carry no collision constraint. With the safe mode's
-//! active set ([`crate::SafeSettings::active_distance`])
+//! active set ([`crate::SafeSettings::active_set`])
 //! a knot's constraint covers only the pairs active there; the pairs added
 //! later are sub-knots at `s = 0`.
 //!
@@ -134,7 +134,7 @@ pub(crate) enum Site {
 /// A collision constraint of one pair that the safe mode added after the
 /// first build: between two knots, where the motion between them brings
 /// the pair into contact, or (`s = 0`) at knot `segment` itself, where the
-/// active set ([`crate::SafeSettings::active_distance`]) had left the pair
+/// active set ([`crate::SafeSettings::active_set`]) had left the pair
 /// out and a round brought it closer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SubKnot {

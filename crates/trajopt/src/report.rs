@@ -144,6 +144,11 @@ pub struct SolveReport {
     pub smoothing: String,
     /// Whether the safe mode was on.
     pub safe: bool,
+    /// The active set's distance on this scene (m), `null` when every
+    /// pair was constrained at every knot
+    /// ([`crate::solve::ActiveSet::distance`]).
+    #[serde(default)]
+    pub active_distance: Option<f64>,
     /// True when the solver converged and, in safe mode, the exact
     /// clearance is certified non-negative at and between the knots;
     /// without the safe mode, when every offset meets its margin (no

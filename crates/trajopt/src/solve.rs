@@ -41,7 +41,8 @@
 //!    where it can make a narrow slot infeasible;
 //! 4. stop when every knot is clear and every segment certified.
 //!
-//! **Active set** ([`SafeSettings::active_distance`] `d`, off by default):
+//! **Active set** ([`SafeSettings::active_set`], a distance `d`; by
+//! default on scenes with at least 100 interior pair-knots, [`ActiveSet::Auto`]):
 //! the first build constrains a pair at a knot only where its exact
 //! distance at the start is below `d`; step 3 adds the pair's constraint at
 //! a knot (a sub-knot at `s = 0`) once a round brings it closer than `d`.
@@ -102,19 +103,89 @@ pub struct SafeSettings {
     pub initial_margin: f64,
     /// Most solves (rounds) before giving up.
     pub max_rounds: usize,
-    /// The active set (m; `None`, the default: every pair at every knot).
-    /// With `Some(d)`, a pair gets a collision constraint at a knot only
-    /// where its exact distance at the start (the initial guess or the
-    /// straight line) is below `d`; the repair adds it at a knot (a
-    /// [`SubKnot`] at `s = 0`) once a round brings it closer than `d`
-    /// (if the elastic first solve drove such pairs into overlap, it is
-    /// solved again from the start with them).
-    /// The verification checks every pair at every knot and segment as
-    /// always, so the certificate is unchanged; what changes is the size of
-    /// the program (dual_arm: 450 pair-knots, 39 of them within 5 cm at
-    /// the solution). Safe mode only ([`SolveOptions::validate`] rejects it
-    /// without).
-    pub active_distance: Option<f64>,
+    /// The active set: which pairs get a collision constraint at which
+    /// knots ([`ActiveSet`]; by default [`ActiveSet::Auto`]). The
+    /// verification checks every pair at every knot and segment whatever
+    /// this is, so the certificate is unchanged; what changes is the size
+    /// of the program.
+    pub active_set: ActiveSet,
+}
+
+/// Which pairs the safe mode constrains at which knots
+/// ([`SafeSettings::active_set`]).
+///
+/// With a distance `d`, a pair gets a collision constraint at a knot only
+/// where its exact distance at the start (the initial guess or the
+/// straight line) is below `d`; the repair adds it at a knot (a
+/// [`SubKnot`] at `s = 0`) once a round brings it closer than `d` (if the
+/// elastic first solve drove such pairs into overlap, that solve is done
+/// again from the start with them). On dual_arm 39 of its 420 interior
+/// pair-knots are within 5 cm at the solution; each of the others still
+/// costs the program 12 MOTT unknowns, 12 rows and a Newton solve per trial
+/// point.
+///
+/// ```
+/// use mott_trajopt::solve::ActiveSet;
+/// assert_eq!("auto".parse::<ActiveSet>(), Ok(ActiveSet::Auto));
+/// assert_eq!("all".parse::<ActiveSet>(), Ok(ActiveSet::All));
+/// assert_eq!("0.05".parse::<ActiveSet>(), Ok(ActiveSet::Within(0.05)));
+/// assert!("-1".parse::<ActiveSet>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum ActiveSet {
+    /// Every pair at every knot.
+    All,
+    /// The pairs closer than this distance (m, positive and finite).
+    Within(f64),
+    /// [`ActiveSet::Within`] [`ActiveSet::AUTO_DISTANCE`] on a scene with
+    /// at least [`ActiveSet::AUTO_MIN_PAIR_KNOTS`] interior pair-knots
+    /// (pairs times `T - 2`), [`ActiveSet::All`] on smaller ones and
+    /// without the safe mode (the default). Measured on the four scenes
+    /// (18, 69, 190 and 420 pair-knots): the active set cost freebody and
+    /// bookshelf iterations (62 against 40, 321 against 253), halved
+    /// dual_arm's time and cut the drone sweep's total time by 58 %
+    /// (`docs/trajectory.md`, "The active set").
+    #[default]
+    Auto,
+}
+
+impl ActiveSet {
+    /// The distance of [`ActiveSet::Auto`] (m).
+    pub const AUTO_DISTANCE: f64 = 0.1;
+    /// The fewest interior pair-knots for which [`ActiveSet::Auto`] uses
+    /// an active set.
+    pub const AUTO_MIN_PAIR_KNOTS: usize = 100;
+
+    /// The distance this active set uses on `scene` (`None`: every pair at
+    /// every knot).
+    pub fn distance(self, scene: &Scene, safe: bool) -> Option<f64> {
+        match self {
+            ActiveSet::All => None,
+            ActiveSet::Within(d) => Some(d),
+            ActiveSet::Auto => {
+                let pair_knots = scene.pairs.len() * scene.knots.saturating_sub(2);
+                (safe && pair_knots >= Self::AUTO_MIN_PAIR_KNOTS).then_some(Self::AUTO_DISTANCE)
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for ActiveSet {
+    type Err = String;
+
+    /// `all`, `auto`, or a positive distance in metres.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "all" => Ok(ActiveSet::All),
+            "auto" => Ok(ActiveSet::Auto),
+            _ => match text.parse::<f64>() {
+                Ok(d) if d > 0.0 && d.is_finite() => Ok(ActiveSet::Within(d)),
+                _ => Err(format!(
+                    "expected `all`, `auto` or a positive distance in metres, got `{text}`"
+                )),
+            },
+        }
+    }
 }
 
 impl Default for SafeSettings {
@@ -124,7 +195,7 @@ impl Default for SafeSettings {
             step: 5e-4,
             initial_margin: 1e-3,
             max_rounds: 15,
-            active_distance: None,
+            active_set: ActiveSet::Auto,
         }
     }
 }
@@ -317,17 +388,17 @@ impl SolveOptions {
                 format!("target >= 0, step > 0, initial_margin >= 0, max_rounds >= 1 (got {ss:?})"),
             );
         }
-        if let Some(d) = ss.active_distance {
+        if let ActiveSet::Within(d) = ss.active_set {
             if !(d > 0.0 && d.is_finite()) {
                 return bad(
                     "safe_settings",
-                    format!("active_distance must be positive and finite, got {d}"),
+                    format!("the active set's distance must be positive and finite, got {d}"),
                 );
             }
             if !self.safe {
                 return bad(
                     "safe_settings",
-                    "active_distance needs the safe mode (its verification adds the pairs left out)"
+                    "an active set needs the safe mode (its verification adds the pairs left out)"
                         .into(),
                 );
             }
@@ -578,9 +649,10 @@ fn attempt(
     let (np, t_len) = (scene.pairs.len(), scene.knots);
     let base = if options.safe { ss.initial_margin } else { 0.0 };
     let mut margins = vec![vec![base; t_len]; np];
-    // The pairs constrained at each knot from the start (all, unless
-    // `SafeSettings::active_distance` is set); the repair adds the others.
-    let active = active_pairs(scene, options)?;
+    // The pairs constrained at each knot from the start (all, unless the
+    // active set has a distance here); the repair adds the others.
+    let active_distance = ss.active_set.distance(scene, options.safe);
+    let active = active_pairs(scene, options, active_distance)?;
     let solver = match options.backend {
         Backend::InteriorPoint => {
             Nlp::Ip(InteriorPointSolver::new().with_settings(options.interior_point.clone()))
@@ -785,7 +857,7 @@ fn attempt(
                 options.outer_sets,
                 &inset,
                 &mut seen,
-                active.as_deref().zip(ss.active_distance),
+                active.as_deref().zip(active_distance),
             );
         let mut x = result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
@@ -898,6 +970,7 @@ fn attempt(
         rho: scene.rho,
         smoothing: scene.smoothing.name().into(),
         safe: options.safe,
+        active_distance,
         success,
         status: result.solution_result().to_string(),
         failure,
@@ -923,15 +996,16 @@ fn attempt(
 }
 
 /// `active[p][t]`: pair `p` is constrained at knot `t` from the first
-/// build. `None` (every pair everywhere) unless the safe mode has an
-/// [`SafeSettings::active_distance`] `d` (validated to need the safe mode):
-/// then the pairs closer than `d` at the start's knots (the initial guess
-/// or the straight line).
+/// build. `None` (every pair everywhere) unless the active set has a
+/// distance `d` on this scene ([`ActiveSet::distance`]): then the pairs
+/// closer than `d` at the start's knots (the initial guess or the straight
+/// line).
 fn active_pairs(
     scene: &Scene,
     options: &SolveOptions,
+    distance: Option<f64>,
 ) -> Result<Option<Vec<Vec<bool>>>, TrajoptError> {
-    let Some(d) = options.safe_settings.active_distance else {
+    let Some(d) = distance else {
         return Ok(None);
     };
     let start = match &options.initial_guess {
@@ -1060,7 +1134,7 @@ const SLIDE_SEGMENTS: usize = 4;
 /// `seen[p][t]` is the largest local inset of pair `p` met where segment
 /// `t` was not certified, over the earlier rounds (updated here);
 /// `active` is the active set of the first build and its distance
-/// ([`SafeSettings::active_distance`]), if any.
+/// ([`ActiveSet::distance`]), if any.
 #[allow(clippy::too_many_arguments)] // the repair's whole state, each used
 fn repair(
     margins: &mut [Vec<f64>],
