@@ -67,6 +67,9 @@ fn usage_errors_exit_with_2() {
         &["sweep", "--drone", "-3"][..],
         &["solve", "freebody", "--backend", "cplex"][..],
         &["solve", "freebody", "--hessian", "bfgs"][..],
+        &["solve", "freebody", "--active-distance", "0"][..],
+        &["solve", "freebody", "--active-distance=-0.1"][..],
+        &["sweep", "--drone", "1", "--active-distance", "near"][..],
     ] {
         let o = mott(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -262,4 +265,20 @@ fn no_retry_is_accepted_and_a_first_attempt_success_has_no_retry() {
     for key in ["success", "iterations", "rounds", "cost", "trajectory"] {
         assert_eq!(retry[key], no_retry[key], "{key}");
     }
+}
+
+#[test]
+fn the_report_names_the_active_distance_used() {
+    // freebody has 18 interior pair-knots: `auto` (the default) and `all`
+    // constrain every pair everywhere, and give the same solve; a distance
+    // is reported as given.
+    let auto = solved_report(&["solve", "freebody", "--json"]);
+    let all = solved_report(&["solve", "freebody", "--json", "--active-distance", "all"]);
+    assert!(auto["active_distance"].is_null());
+    assert!(all["active_distance"].is_null());
+    for key in ["iterations", "rounds", "cost", "trajectory"] {
+        assert_eq!(auto[key], all[key], "{key}");
+    }
+    let within = solved_report(&["solve", "freebody", "--json", "--active-distance", "0.3"]);
+    assert_eq!(within["active_distance"], serde_json::json!(0.3));
 }
