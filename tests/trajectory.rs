@@ -8,7 +8,7 @@
 
 use mott::bundled::load_scene;
 use mott::trajopt::scene::{Scene, SceneLoader};
-use mott::trajopt::{ActiveSet, Backend, Method, SolveOptions, SolveOutcome, solve};
+use mott::trajopt::{ActiveSet, Backend, Method, Sets, SolveOptions, SolveOutcome, solve};
 
 fn run(scene: &Scene, options: &SolveOptions) -> SolveOutcome {
     solve(scene, options, &mut |_| {}).expect("the solve runs")
@@ -118,15 +118,20 @@ fn dual_arm_is_solved_safely_with_the_default_active_set() {
 
 /// With the active set, an elastic first solve that drives left-out pairs
 /// into overlap is solved again from the start with them (dual_arm
-/// variant 19 of the sweep: without the restart, 10 solves and 1373
-/// iterations).
+/// variant 19 of the sweep, with inner sets: without the restart, 10
+/// solves and 1373 iterations; the outer sets, its default, overlap
+/// elsewhere).
 #[test]
 fn an_active_set_that_missed_overlaps_restarts_the_first_solve() {
     let text = include_str!("data/dual_arm_variant_19.json");
     let scene = mott::bundled::scene_loader()
         .load_str(text, "dual_arm_variant_19.json", None)
         .unwrap();
-    let o = run(&scene, &SolveOptions::default());
+    let options = SolveOptions {
+        sets: Sets::Inner,
+        ..SolveOptions::default()
+    };
+    let o = run(&scene, &options);
     check_safe(&o, &scene);
     assert_eq!(o.report.active_distance, Some(0.1));
     assert!(o.subknots.iter().any(|k| k.s == 0.0));
@@ -311,8 +316,9 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
 
 /// A drone variant whose first attempt fails both ways, measured
 /// 2026-12-15, and whose retry from the other start certifies it, with
-/// every pair at every knot (the retry is what this tests; with the default
-/// active set the first attempt is certified, in 205 iterations):
+/// inner sets and every pair at every knot (the retry is what this tests;
+/// with inner sets and the default active set the first attempt is
+/// certified, in 205 iterations):
 /// - with the MOTT unknowns solved at every trial point and no
 ///   continuation, the first attempt is not certified after 15 rounds, and
 ///   the retry through the curvature stage is;
@@ -325,7 +331,10 @@ fn a_failed_continuation_is_retried_without_it() {
     let scene = SceneLoader::new()
         .load_str(text, "drone_variant_49.json", None)
         .unwrap();
-    let mut every_pair = SolveOptions::default();
+    let mut every_pair = SolveOptions {
+        sets: Sets::Inner,
+        ..SolveOptions::default()
+    };
     every_pair.safe_settings.active_set = ActiveSet::All;
     let auxiliary = run(&scene, &every_pair);
     check_safe(&auxiliary, &scene);
@@ -351,15 +360,19 @@ fn a_failed_continuation_is_retried_without_it() {
 }
 
 /// When the retry fails too, the first attempt's result is returned, with
-/// both failures named and both attempts counted.
+/// the failures named and every attempt counted.
 #[test]
 fn a_failed_retry_reports_both_attempts() {
     let scene = load_scene("freebody").unwrap();
-    let mut options = SolveOptions::default();
+    let mut options = SolveOptions {
+        sets: Sets::Inner,
+        ..SolveOptions::default()
+    };
     options.safe_settings.max_rounds = 1;
     let o = run(&scene, &options);
     let r = &o.report;
     assert!(!r.success);
+    assert!(!r.outer_sets);
     let failure = r.failure.as_deref().unwrap_or("");
     assert!(
         failure.contains("solved again through the continuation"),
@@ -370,6 +383,18 @@ fn a_failed_retry_reports_both_attempts() {
     // solve), then the curvature stage and one round.
     assert_eq!(r.rounds, 3);
     assert_eq!(r.convergence.len(), r.iterations + r.rounds);
+    // By default freebody gets outer sets: one round with them, one with
+    // inner sets, then the curvature stage and one round (inner).
+    let mut auto = SolveOptions::default();
+    auto.safe_settings.max_rounds = 1;
+    let r = run(&scene, &auto).report;
+    assert!(!r.success && r.outer_sets);
+    let failure = r.failure.as_deref().unwrap_or("");
+    let inner = failure.find("solved again with inner sets");
+    let stage = failure.find("solved again through the continuation");
+    assert!(inner.is_some() && inner < stage, "{failure}");
+    assert_eq!(r.rounds, 4);
+    assert_eq!(r.convergence.len(), r.iterations + r.rounds);
     // Without the retry: the one round.
     options.retry_without_continuation = false;
     let o = run(&scene, &options);
@@ -377,7 +402,10 @@ fn a_failed_retry_reports_both_attempts() {
     assert!(o.report.first_attempt_failure.is_none());
     // With the unknowns stepped linearly the default has the stage: the
     // stage and one round, then one round without it.
-    let mut linear = SolveOptions::default();
+    let mut linear = SolveOptions {
+        sets: Sets::Inner,
+        ..SolveOptions::default()
+    };
     linear.safe_settings.max_rounds = 1;
     linear.interior_point.solve_auxiliary = false;
     let r = run(&scene, &linear).report;

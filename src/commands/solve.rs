@@ -4,7 +4,7 @@
 //! mott solve SCENE [--method mott|mott-literal|mott-bilevel|dcol] [--rho N]
 //!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
-//!                  [--outer] [--continuation STAGES] [--active-distance D|all|auto] [--verbose]
+//!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES] [--active-distance D|all|auto] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -19,7 +19,7 @@ use super::CmdResult;
 use super::progress::Progress;
 use mott_geometry::Smoothing;
 use mott_trajopt::{
-    ActiveSet, Backend, Method, ProgressEvent, SolveOptions, SolveReport, Stage, solve,
+    ActiveSet, Backend, Method, ProgressEvent, Sets, SolveOptions, SolveReport, Stage, solve,
 };
 use std::path::PathBuf;
 
@@ -86,8 +86,15 @@ pub struct SolveArgs {
     /// Curvature floor gamma of the smoothed bodies (default 0.1).
     #[arg(long, allow_hyphen_values = true)]
     pub curvature_floor: Option<f64>,
-    /// Outer approximations of the polytopes instead of inner ones.
-    #[arg(long)]
+    /// Which side of the polytopes the smoothed sets lie on: `inner`,
+    /// `outer` (containing them: `phi >= 0` keeps the exact bodies apart at
+    /// the knots) or `auto` (the default: outer for `mott` in safe mode
+    /// when the start and the goal are clear under them, inner otherwise;
+    /// solved again with inner sets if the outer ones fail).
+    #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
+    pub sets: Sets,
+    /// Outer approximations of the polytopes (`--sets outer`).
+    #[arg(long, conflicts_with = "sets")]
     pub outer: bool,
     /// Continuation stages before the scene's bodies, comma-separated: `gF`
     /// (the scene's bodies with curvature floor F) or `SMOOTHING:RHO[:F]`;
@@ -204,7 +211,7 @@ impl SolveArgs {
         if let Some(f) = self.curvature_floor {
             options.curvature_floor = f;
         }
-        options.outer_sets = self.outer;
+        options.sets = if self.outer { Sets::Outer } else { self.sets };
         options.parallel_evaluation = !self.sequential;
         options.retry_without_continuation = !self.no_retry;
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;

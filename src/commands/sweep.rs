@@ -4,7 +4,7 @@
 //! ```text
 //! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
-//!            [--active-distance D|all|auto]
+//!            [--active-distance D|all|auto] [--sets inner|outer|auto]
 //! ```
 //!
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
@@ -24,7 +24,8 @@
 //!
 //! Every kept variant is solved with `SolveOptions::default()` (safe
 //! mode, MOTT; with `--sequential`, its evaluations on one thread; with
-//! `--active-distance`, the safe mode's active set, `auto` by default). The
+//! `--active-distance` and `--sets`, the safe mode's active set and the
+//! smoothed sets, both `auto` by default). The
 //! table gives the success rate (success: the solver
 //! converged and the exact clearance is certified non-negative at and
 //! between the knots), the distribution of the exact clearance, the spread
@@ -38,7 +39,7 @@
 use super::CmdResult;
 use super::progress::BatchProgress;
 use mott_trajopt::scene::{JointValues, SceneError, SceneFile};
-use mott_trajopt::{ActiveSet, SolveOptions, solve};
+use mott_trajopt::{ActiveSet, Sets, SolveOptions, solve};
 use serde::Serialize;
 
 /// Arguments of `mott sweep`.
@@ -81,6 +82,10 @@ pub struct Args {
     /// distance D (m), `all` or `auto` (the default).
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
+    /// The smoothed sets, as `mott solve --sets`: `inner`, `outer` or
+    /// `auto` (the default).
+    #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
+    pub sets: Sets,
 }
 
 /// Draws per variant before giving up.
@@ -297,6 +302,7 @@ fn run_variant(
         ..SolveOptions::default()
     };
     options.safe_settings.active_set = args.active_distance;
+    options.sets = args.sets;
     match solve(&scene, &options, &mut |_| {}) {
         Ok(o) => {
             let rep = o.report;
@@ -522,6 +528,7 @@ mod tests {
             save_failures: None,
             sequential: false,
             active_distance: ActiveSet::Auto,
+            sets: Sets::Auto,
         }
     }
 

@@ -144,6 +144,10 @@ pub struct SolveReport {
     pub smoothing: String,
     /// Whether the safe mode was on.
     pub safe: bool,
+    /// Whether the smoothed sets contained the polytopes (outer sets,
+    /// [`crate::solve::Sets`]) rather than lying inside them.
+    #[serde(default)]
+    pub outer_sets: bool,
     /// The active set's distance on this scene (m), `null` when every
     /// pair was constrained at every knot
     /// ([`crate::solve::ActiveSet::distance`]).
@@ -189,10 +193,12 @@ pub struct SolveReport {
     pub pairs: Vec<PairJson>,
     /// The solver's iterations (all rounds).
     pub convergence: Vec<IterationJson>,
-    /// Set when the solve through the continuation stages failed and the
-    /// scene was solved again without them (safe mode): why the first
-    /// attempt failed. `rounds`, `iterations`, `solve_ms` and
-    /// `convergence` count both attempts.
+    /// Set when the first attempt failed and the scene was solved again
+    /// (safe mode: with inner sets after outer ones, without the
+    /// continuation stages or through them): why the first attempt failed,
+    /// followed by each failed retry's reason (`; solved again ...: ...`)
+    /// when the solve succeeded on a later one. `rounds`, `iterations`,
+    /// `solve_ms` and `convergence` count every attempt.
     #[serde(default)]
     pub first_attempt_failure: Option<String>,
 }

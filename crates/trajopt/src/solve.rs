@@ -7,9 +7,11 @@
 //! curvature floor), each stage starting from the previous stage's
 //! trajectory with the MOTT unknowns re-solved there.
 //!
-//! **Safe mode.** The smoothed sets are inner approximations, so
-//! `phi >= 0` lets the true polytopes overlap by up to the insets, and
-//! nothing is said between knots. The safe mode keeps a margin `m[p][t]` on
+//! **Safe mode.** Inner smoothed sets (the paper's) let the true
+//! polytopes overlap by up to the insets where `phi >= 0`, and nothing is
+//! said between knots; outer sets ([`Sets`]; by default for `mott` when
+//! the start and goal allow them) keep the polytopes apart at the knots,
+//! and then only the segments need repairs. The safe mode keeps a margin `m[p][t]` on
 //! the offset of every pair at every knot and iterates:
 //!
 //! 1. solve (round 0 from the straight line with elastic offsets; later
@@ -50,6 +52,13 @@
 //! solve is done again from the start with them. The verification is the
 //! same, so is the certificate.
 //!
+//! **Outer sets** ([`SolveOptions::sets`], [`Sets::Auto`] by default): for
+//! `mott` in safe mode, the smoothed sets contain the polytopes when every
+//! pair's outer sets are at least [`SafeSettings::initial_margin`] apart
+//! at the start and the goal. Step 3 then raises no knot margins (a knot
+//! with `phi >= margin` is clear), and adds sub-knots where segments are
+//! not certified.
+//!
 //! The verification samples a segment that advancement does not certify
 //! ([`crate::verify::UNCERTIFIED_SAMPLES`]), so that the deficit the repair
 //! sees is the depth of the overlap, not the first contact.
@@ -64,18 +73,22 @@
 //! trajectory and multipliers; if it fails, it is solved once more from the
 //! user's start (the initial guess or the straight line).
 //!
-//! **Retry from the other start** (safe mode,
-//! [`SolveOptions::retry_without_continuation`]): when the whole attempt
-//! through the continuation stages fails, the scene is solved once more
-//! without them; when `mott` with the auxiliary solve (whose default has
-//! no stage) fails, it is solved once more through the curvature stage
-//! ([`curvature_stage`]). The continuation is a convergence aid and can
-//! set the path that fails, and so can its absence (measured: drone variant
-//! 49 of `mott sweep`: with the unknowns stepped linearly, every hard
-//! repair round at the iteration limit through `g1.0`, certified without
-//! it; with the auxiliary solve, not certified without `g1.0`, certified
-//! through it). The report's [`SolveReport::first_attempt_failure`] says
-//! why the first attempt failed; its counts and time cover both attempts.
+//! **Retries** (safe mode, [`SolveOptions::retry_without_continuation`]),
+//! each only when every attempt before it failed:
+//! 1. when [`Sets::Auto`] chose outer sets, with inner ones (the outer sets
+//!    can close a passage that the polytopes leave open);
+//! 2. from the other start: when the attempt went through continuation
+//!    stages, without them; when `mott` with the auxiliary solve (whose
+//!    default has no stage) failed, through the curvature stage
+//!    ([`curvature_stage`]). The continuation is a convergence aid and can
+//!    set the path that fails, and so can its absence (measured: drone
+//!    variant 49 of `mott sweep`: with the unknowns stepped linearly, every
+//!    hard repair round at the iteration limit through `g1.0`, certified
+//!    without it; with the auxiliary solve, inner sets and every pair, not
+//!    certified without `g1.0`, certified through it).
+//!
+//! The report's [`SolveReport::first_attempt_failure`] says why the first
+//! attempt failed; its counts and time cover every attempt.
 
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
@@ -200,6 +213,94 @@ impl Default for SafeSettings {
     }
 }
 
+/// Which side of each polytope its smoothed set lies on
+/// ([`SolveOptions::sets`], [`crate::bodies::BodyShape`]).
+///
+/// Inner sets (the paper's smoothing) let the polytopes overlap by up to
+/// the insets where `phi >= 0`, and the safe mode's margins make up for it
+/// round by round; the optimizer moves the bodies to where the insets are
+/// largest (an edge, a corner), so the margins chase it (dual_arm: 154-205
+/// sub-knots). Outer sets contain the polytope: `phi >= 0` keeps the exact
+/// polytopes apart at the knots whatever the configuration, and only the
+/// segments need repairs (dual_arm: 22-31 sub-knots), at the price of
+/// thicker bodies, which can close a narrow passage (the bookshelf's slot:
+/// its outer sets overlap at the goal).
+///
+/// ```
+/// use mott_trajopt::solve::Sets;
+/// assert_eq!("auto".parse::<Sets>(), Ok(Sets::Auto));
+/// assert_eq!("outer".parse::<Sets>(), Ok(Sets::Outer));
+/// assert!("both".parse::<Sets>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Sets {
+    /// Inside the polytopes.
+    Inner,
+    /// Containing the polytopes.
+    Outer,
+    /// Outer for `mott` in safe mode when every pair's outer sets are at
+    /// least [`SafeSettings::initial_margin`] apart at the start and at the
+    /// goal; inner otherwise, and for the other methods (the default). If
+    /// the solve with outer sets fails, it is solved again with inner ones.
+    /// Measured (2026-12-15): `mott` takes 101 iterations in 3 solves on
+    /// dual_arm against 128 in 4, the sweep's dual-arm family half the
+    /// time; `mott-bilevel` and `dcol` were slower with outer sets on drone
+    /// (`docs/trajectory.md`, "Outer sets").
+    #[default]
+    Auto,
+}
+
+impl Sets {
+    /// Whether the solve of `scene` with `options` uses outer sets.
+    pub fn outer(self, scene: &Scene, options: &SolveOptions) -> Result<bool, TrajoptError> {
+        match self {
+            Sets::Inner => Ok(false),
+            Sets::Outer => Ok(true),
+            Sets::Auto if !(options.safe && options.method == Method::Mott) => Ok(false),
+            Sets::Auto => {
+                let bodies = collision_bodies(scene, options.curvature_floor, true)?;
+                let need = options.safe_settings.initial_margin;
+                Ok([&scene.start, &scene.goal]
+                    .into_iter()
+                    .all(|q| outer_offsets_at_least(scene, &bodies, q, need)))
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Sets {
+    type Err = String;
+
+    /// `inner`, `outer` or `auto`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "inner" => Ok(Sets::Inner),
+            "outer" => Ok(Sets::Outer),
+            "auto" => Ok(Sets::Auto),
+            _ => Err(format!("expected `inner`, `outer` or `auto`, got `{text}`")),
+        }
+    }
+}
+
+/// True when every pair's smoothed sets (`bodies`) are at least `need`
+/// apart at configuration `q` (a static MOTT query from the exact
+/// polytopes' witness normal); false when a query fails.
+fn outer_offsets_at_least(scene: &Scene, bodies: &[CollisionBody], q: &[f64], need: f64) -> bool {
+    let Ok(poses) = scene.body_poses(q) else {
+        return false;
+    };
+    let solver = mott_geometry::MottSolver::default();
+    scene.pairs.iter().all(|&(a, b)| {
+        let (ba, bb) = (&bodies[a], &bodies[b]);
+        let exact =
+            mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b]);
+        exact.is_ok_and(|exact| {
+            crate::bodies::cold_mott_query(&solver, ba, &poses[a], bb, &poses[b], Some(&exact))
+                .is_ok_and(|m| m.phi >= need)
+        })
+    })
+}
+
 /// The NLP solver of the trajectory program.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Backend {
@@ -293,9 +394,9 @@ pub struct SolveOptions {
     /// The curvature floor of the smoothed bodies
     /// ([`crate::bodies::BodyShape`]).
     pub curvature_floor: f64,
-    /// Outer approximations instead of inner ones
-    /// ([`crate::bodies::BodyShape`]).
-    pub outer_sets: bool,
+    /// Which side of each polytope its smoothed set lies on ([`Sets`];
+    /// by default [`Sets::Auto`]).
+    pub sets: Sets,
     /// Elastic mode: the price of a unit of violated offset in the first
     /// round (see [`crate::problem`]); `None` for hard bounds.
     pub elastic: Option<f64>,
@@ -315,8 +416,9 @@ pub struct SolveOptions {
     /// evaluations are long enough (default `true`; the iterates are the
     /// same either way: `MathematicalProgram::set_parallel_evaluation`).
     pub parallel_evaluation: bool,
-    /// In safe mode, when the solve fails, solve once more from the other
-    /// start: without the continuation stages if it had them, through the
+    /// In safe mode, when the solve fails, solve it again: with inner sets
+    /// if [`Sets::Auto`] chose outer ones, then from the other start,
+    /// without the continuation stages if it had them, through the
     /// curvature stage if it had none by default (default `true`; see the
     /// module docs). The name is that of its first use.
     pub retry_without_continuation: bool,
@@ -330,7 +432,7 @@ impl Default for SolveOptions {
             safe: true,
             safe_settings: SafeSettings::default(),
             curvature_floor: crate::problem::CURVATURE_FLOOR,
-            outer_sets: false,
+            sets: Sets::Auto,
             elastic: Some(1e3),
             initial_guess: None,
             continuation: None,
@@ -578,51 +680,77 @@ pub fn solve(
         .continuation
         .clone()
         .unwrap_or_else(|| default_continuation(options));
-    let mut first = attempt(scene, options, &stages, started, Tally::default(), progress)?;
-    // The other start: without the stages, or, for `mott` with the
-    // auxiliary solve and its default of none, through the curvature stage.
-    let other: Option<Vec<Stage>> = if !stages.is_empty() {
-        Some(Vec::new())
+    let outer = options.sets.outer(scene, options)?;
+    let mut first = attempt(
+        scene,
+        options,
+        outer,
+        &stages,
+        started,
+        Tally::default(),
+        progress,
+    )?;
+    if first.report.success || !(options.safe && options.retry_without_continuation) {
+        return Ok(first);
+    }
+    // The retries, in order: with inner sets when `Sets::Auto` chose outer
+    // ones; then the other start (of the inner sets, if so): without the
+    // stages, or, for `mott` with the auxiliary solve and its default of
+    // none, through the curvature stage. Each runs only when all before it
+    // failed.
+    let mut retries: Vec<(bool, Vec<Stage>, &str)> = Vec::new();
+    let mut sets = outer;
+    if outer && options.sets == Sets::Auto {
+        sets = false;
+        retries.push((sets, stages.clone(), "solved again with inner sets"));
+    }
+    if !stages.is_empty() {
+        retries.push((sets, Vec::new(), "solved again without the continuation"));
     } else if options.continuation.is_none() && options.auxiliary_unknowns() {
-        Some(vec![curvature_stage()])
-    } else {
-        None
-    };
-    let other = match other {
-        Some(o) if !first.report.success && options.safe && options.retry_without_continuation => o,
-        _ => return Ok(first),
-    };
-    let again = if other.is_empty() {
-        "solved again without the continuation"
-    } else {
-        "solved again through the continuation"
-    };
-    // The second attempt continues the first's counts and log; whichever
-    // result is returned carries the second's totals.
-    let tally = Tally {
+        retries.push((
+            sets,
+            vec![curvature_stage()],
+            "solved again through the continuation",
+        ));
+    }
+    if retries.is_empty() {
+        return Ok(first);
+    }
+    // Each retry continues the counts and log of the attempts before it;
+    // whichever result is returned carries the totals of all.
+    let first_failure = first.report.failure.clone().unwrap_or_default();
+    let mut failures = first_failure.clone();
+    let mut tally = Tally {
         rounds: first.report.rounds,
         iterations: first.report.iterations,
         convergence: std::mem::take(&mut first.report.convergence),
     };
-    let mut second = attempt(scene, options, &other, started, tally, progress)?;
-    let why = first.report.failure.clone().unwrap_or_default();
-    if second.report.success {
-        second.report.first_attempt_failure = Some(why);
-        return Ok(second);
+    for (outer, stages, again) in retries {
+        let mut next = attempt(scene, options, outer, &stages, started, tally, progress)?;
+        if next.report.success {
+            next.report.first_attempt_failure = Some(failures);
+            return Ok(next);
+        }
+        failures = format!(
+            "{failures}; {again}: {}",
+            next.report.failure.as_deref().unwrap_or_default()
+        );
+        first.report.solve_ms = next.report.solve_ms;
+        tally = Tally {
+            rounds: next.report.rounds,
+            iterations: next.report.iterations,
+            convergence: std::mem::take(&mut next.report.convergence),
+        };
     }
-    // Both failed: the first attempt's result, with the totals of both.
-    let mut out = first;
-    let r = &mut out.report;
-    r.failure = Some(format!(
-        "{why}; {again}: {}",
-        second.report.failure.unwrap_or_default()
-    ));
-    r.first_attempt_failure = Some(why);
-    r.rounds = second.report.rounds;
-    r.iterations = second.report.iterations;
-    r.solve_ms = second.report.solve_ms;
-    r.convergence = second.report.convergence;
-    Ok(out)
+    // Every attempt failed: the first attempt's result, with the failures
+    // and totals of all.
+    let r = &mut first.report;
+    r.failure = Some(failures);
+    r.first_attempt_failure = Some(first_failure);
+    r.rounds = tally.rounds;
+    r.iterations = tally.iterations;
+    r.convergence = tally.convergence;
+    Ok(first)
 }
 
 /// Rounds, iterations and the convergence log of earlier attempts of the
@@ -639,6 +767,7 @@ struct Tally {
 fn attempt(
     scene: &Scene,
     options: &SolveOptions,
+    outer: bool,
     stages: &[Stage],
     started: Instant,
     tally: Tally,
@@ -681,11 +810,7 @@ fn attempt(
         if let Some(rho) = stage.rho {
             sc = sc.with_rho(rho)?;
         }
-        let b = Arc::new(collision_bodies(
-            &sc,
-            stage.curvature_floor,
-            options.outer_sets,
-        )?);
+        let b = Arc::new(collision_bodies(&sc, stage.curvature_floor, outer)?);
         let tp = TrajectoryProgram::build(
             &sc,
             &model,
@@ -716,11 +841,7 @@ fn attempt(
         stage_result = Some(r);
     }
 
-    let bodies = Arc::new(collision_bodies(
-        scene,
-        options.curvature_floor,
-        options.outer_sets,
-    )?);
+    let bodies = Arc::new(collision_bodies(scene, options.curvature_floor, outer)?);
     // The program on the scene's bodies with these margins, start and
     // sub-knots (the first solve, a retry, a round with new sub-knots).
     let build = |margins: &[Vec<f64>], guess: Option<&[Vec<f64>]>, subknots: &[SubKnot]| {
@@ -854,7 +975,7 @@ fn attempt(
                 &mut subknots,
                 verification,
                 ss,
-                options.outer_sets,
+                outer,
                 &inset,
                 &mut seen,
                 active.as_deref().zip(active_distance),
@@ -970,6 +1091,7 @@ fn attempt(
         rho: scene.rho,
         smoothing: scene.smoothing.name().into(),
         safe: options.safe,
+        outer_sets: outer,
         active_distance,
         success,
         status: result.solution_result().to_string(),

@@ -140,6 +140,7 @@ fn assemble(
         rho: 3,
         smoothing: "paper".into(),
         safe: rounds.len() > 1,
+        outer_sets: false,
         active_distance: None,
         success: min_all >= 0.0,
         status: "Solve_Succeeded".into(),
