@@ -88,8 +88,9 @@ pub struct SolveArgs {
     pub curvature_floor: Option<f64>,
     /// Which side of the polytopes the smoothed sets lie on: `inner`,
     /// `outer` (containing them: `phi >= 0` keeps the exact bodies apart at
-    /// the knots) or `auto` (the default: outer for `mott` in safe mode
-    /// when the start and the goal are clear under them, inner otherwise;
+    /// the knots) or `auto` (the default: outer for `mott` with the
+    /// auxiliary solve in safe mode when the start and the goal are clear
+    /// under them, inner otherwise;
     /// solved again with inner sets if the outer ones fail).
     #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
     pub sets: Sets,

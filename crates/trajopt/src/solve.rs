@@ -11,8 +11,8 @@
 //! polytopes overlap by up to the insets where `phi >= 0`, and nothing is
 //! said between knots; outer sets ([`Sets`]; by default for `mott` when
 //! the start and goal allow them) keep the polytopes apart at the knots,
-//! and then only the segments need repairs. The safe mode keeps a margin `m[p][t]` on
-//! the offset of every pair at every knot and iterates:
+//! and then only the segments need repairs. The safe mode keeps a margin
+//! `m[p][t]` on the offset of every pair at every knot and iterates:
 //!
 //! 1. solve (round 0 from the straight line with elastic offsets; later
 //!    rounds with the offsets hard, warm-started from the previous round:
@@ -53,7 +53,8 @@
 //! same, so is the certificate.
 //!
 //! **Outer sets** ([`SolveOptions::sets`], [`Sets::Auto`] by default): for
-//! `mott` in safe mode, the smoothed sets contain the polytopes when every
+//! `mott` with the auxiliary unknowns in safe mode, the smoothed sets
+//! contain the polytopes when every
 //! pair's outer sets are at least [`SafeSettings::initial_margin`] apart
 //! at the start and the goal. Step 3 then raises no knot margins (a knot
 //! with `phi >= margin` is clear), and adds sub-knots where segments are
@@ -238,13 +239,16 @@ pub enum Sets {
     Inner,
     /// Containing the polytopes.
     Outer,
-    /// Outer for `mott` in safe mode when every pair's outer sets are at
-    /// least [`SafeSettings::initial_margin`] apart at the start and at the
-    /// goal; inner otherwise, and for the other methods (the default). If
-    /// the solve with outer sets fails, it is solved again with inner ones.
-    /// Measured (2026-12-15): `mott` takes 101 iterations in 3 solves on
-    /// dual_arm against 128 in 4, the sweep's dual-arm family half the
-    /// time; `mott-bilevel` and `dcol` were slower with outer sets on drone
+    /// Outer for `mott` with the auxiliary unknowns
+    /// ([`SolveOptions::auxiliary_unknowns`]) in safe mode when every
+    /// pair's outer sets are at least [`SafeSettings::initial_margin`]
+    /// apart at the start and at the goal; inner otherwise, and for the
+    /// other methods and configurations (the default). If the solve with
+    /// outer sets fails, it is solved again with inner ones. Measured
+    /// (2026-12-15): `mott` takes 101 iterations in 3 solves on dual_arm
+    /// against 128 in 4, the sweep's dual-arm family half the time;
+    /// `mott-bilevel` and `dcol` were slower with outer sets on drone, and
+    /// `mott` without the auxiliary solve failed freebody's first attempt
     /// (`docs/trajectory.md`, "Outer sets").
     #[default]
     Auto,
@@ -256,7 +260,7 @@ impl Sets {
         match self {
             Sets::Inner => Ok(false),
             Sets::Outer => Ok(true),
-            Sets::Auto if !(options.safe && options.method == Method::Mott) => Ok(false),
+            Sets::Auto if !(options.safe && options.auxiliary_unknowns()) => Ok(false),
             Sets::Auto => {
                 let bodies = collision_bodies(scene, options.curvature_floor, true)?;
                 let need = options.safe_settings.initial_margin;
