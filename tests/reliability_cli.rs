@@ -70,6 +70,8 @@ fn usage_errors_exit_with_2() {
         &["solve", "freebody", "--active-distance", "0"][..],
         &["solve", "freebody", "--active-distance=-0.1"][..],
         &["sweep", "--drone", "1", "--active-distance", "near"][..],
+        &["solve", "freebody", "--sets", "both"][..],
+        &["solve", "freebody", "--outer", "--sets", "inner"][..],
     ] {
         let o = mott(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -281,4 +283,18 @@ fn the_report_names_the_active_distance_used() {
     }
     let within = solved_report(&["solve", "freebody", "--json", "--active-distance", "0.3"]);
     assert_eq!(within["active_distance"], serde_json::json!(0.3));
+}
+
+#[test]
+fn the_report_names_the_sets_used() {
+    // freebody's ends are clear under the outer sets: `auto` (the default)
+    // and `outer` solve the same program; `inner` another one.
+    let auto = solved_report(&["solve", "freebody", "--json"]);
+    let outer = solved_report(&["solve", "freebody", "--json", "--outer"]);
+    let inner = solved_report(&["solve", "freebody", "--json", "--sets", "inner"]);
+    assert_eq!(auto["outer_sets"], serde_json::json!(true));
+    assert_eq!(outer["outer_sets"], serde_json::json!(true));
+    assert_eq!(inner["outer_sets"], serde_json::json!(false));
+    assert_eq!(auto["trajectory"], outer["trajectory"]);
+    assert_ne!(auto["trajectory"], inner["trajectory"]);
 }

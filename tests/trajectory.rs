@@ -88,6 +88,7 @@ fn dual_arm_is_solved_safely_with_the_default_active_set() {
     let scene = load_scene("dual_arm").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
+    assert!(o.report.outer_sets);
     assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
     // Some interior pair-knots never had a constraint (their offset is
     // not reported), and every other one has its offset.
@@ -172,11 +173,40 @@ fn freebody_and_drone_dcol_are_solved_safely() {
 }
 
 /// The book goes down between the bookends with the single-level MOTT
-/// conditions too (7 solves: the continuation stage and 6 rounds).
+/// conditions too (8 solves), with inner sets: at the goal the outer sets
+/// of the book and the shelf overlap, so `Sets::Auto` keeps inner ones.
 #[test]
 fn bookshelf_is_solved_safely() {
     let scene = load_scene("bookshelf").unwrap();
-    check_safe(&run(&scene, &SolveOptions::default()), &scene);
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+    assert!(!o.report.outer_sets);
+    let options = SolveOptions::default();
+    assert!(!Sets::Auto.outer(&scene, &options).unwrap());
+    assert!(Sets::Outer.outer(&scene, &options).unwrap());
+}
+
+/// `Sets::Auto` chooses outer sets for `mott` in safe mode where the ends
+/// are clear under them, and inner ones for the other methods and without
+/// the safe mode.
+#[test]
+fn automatic_sets_are_outer_only_for_safe_mott() {
+    let scene = load_scene("freebody").unwrap();
+    let outer = |options: &SolveOptions| Sets::Auto.outer(&scene, options).unwrap();
+    assert!(outer(&SolveOptions::default()));
+    for method in [Method::MottBilevel, Method::Dcol, Method::MottLiteral] {
+        assert!(!outer(&SolveOptions {
+            method,
+            ..Default::default()
+        }));
+    }
+    assert!(!outer(&SolveOptions {
+        safe: false,
+        ..Default::default()
+    }));
+    let mut linear = SolveOptions::default();
+    linear.interior_point.solve_auxiliary = false;
+    assert!(!outer(&linear));
 }
 
 /// The book goes down between the bookends (2 cm each side, about the sum
