@@ -4,7 +4,8 @@
 //! mott solve SCENE [--method mott|mott-literal|mott-bilevel|dcol] [--rho N]
 //!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
-//!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES] [--active-distance D|all|auto] [--verbose]
+//!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
+//!                  [--active-distance D|all|auto] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -90,8 +91,8 @@ pub struct SolveArgs {
     /// `outer` (containing them: `phi >= 0` keeps the exact bodies apart at
     /// the knots) or `auto` (the default: outer for `mott` with the
     /// auxiliary solve in safe mode when the start and the goal are clear
-    /// under them, inner otherwise;
-    /// solved again with inner sets if the outer ones fail).
+    /// under them, inner otherwise; solved again with inner sets if the
+    /// outer ones fail).
     #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
     pub sets: Sets,
     /// Outer approximations of the polytopes (`--sets outer`).

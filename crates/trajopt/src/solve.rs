@@ -54,11 +54,10 @@
 //!
 //! **Outer sets** ([`SolveOptions::sets`], [`Sets::Auto`] by default): for
 //! `mott` with the auxiliary unknowns in safe mode, the smoothed sets
-//! contain the polytopes when every
-//! pair's outer sets are at least [`SafeSettings::initial_margin`] apart
-//! at the start and the goal. Step 3 then raises no knot margins (a knot
-//! with `phi >= margin` is clear), and adds sub-knots where segments are
-//! not certified.
+//! contain the polytopes when every pair's outer sets are at least
+//! [`SafeSettings::initial_margin`] apart at the start and the goal. Step 3
+//! then raises no knot margins (a knot with `phi >= margin` is clear), and
+//! adds sub-knots where segments are not certified.
 //!
 //! The verification samples a segment that advancement does not certify
 //! ([`crate::verify::UNCERTIFIED_SAMPLES`]), so that the deficit the repair
@@ -133,7 +132,7 @@ pub struct SafeSettings {
 /// straight line) is below `d`; the repair adds it at a knot (a
 /// [`SubKnot`] at `s = 0`) once a round brings it closer than `d` (if the
 /// elastic first solve drove such pairs into overlap, that solve is done
-/// again from the start with them). On dual_arm 39 of its 420 interior
+/// again from the start with them). On dual_arm 39 of its 450
 /// pair-knots are within 5 cm at the solution; each of the others still
 /// costs the program 12 MOTT unknowns, 12 rows and a Newton solve per trial
 /// point.
@@ -224,8 +223,10 @@ impl Default for SafeSettings {
 /// sub-knots). Outer sets contain the polytope: `phi >= 0` keeps the exact
 /// polytopes apart at the knots whatever the configuration, and only the
 /// segments need repairs (dual_arm: 22-31 sub-knots), at the price of
-/// thicker bodies, which can close a narrow passage (the bookshelf's slot:
-/// its outer sets overlap at the goal).
+/// thicker bodies, which can close a narrow passage (the bookshelf's slot,
+/// 2 cm each side of the book: `Sets::Outer` does not solve it, and
+/// `Sets::Auto` keeps inner sets there because the book's and the shelf's
+/// outer sets overlap at the goal).
 ///
 /// ```
 /// use mott_trajopt::solve::Sets;
