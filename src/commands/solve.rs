@@ -274,12 +274,15 @@ pub fn solve_with_progress(
 /// A few lines for people.
 pub fn summary(r: &SolveReport) -> String {
     let mut s = format!(
-        "{}  method {}  rho {}  smoothing {}  safe {}\n  {}  {:.1} ms  {} iterations  {} round(s)  cost {:.6}\n  min exact clearance {:.4} m (knots {:.4} m)",
+        "{}  method {}  rho {}  smoothing {}  safe {}  sets {}  active {}\n  {}  {:.1} ms  {} iterations  {} round(s)  cost {:.6}\n  min exact clearance {:.4} m (knots {:.4} m)",
         r.scene,
         r.method,
         r.rho,
         r.smoothing,
         if r.safe { "on" } else { "off" },
+        if r.outer_sets { "outer" } else { "inner" },
+        r.active_distance
+            .map_or_else(|| "all".to_string(), |d| format!("{d} m")),
         if r.success {
             "solved".to_string()
         } else {
@@ -295,9 +298,7 @@ pub fn summary(r: &SolveReport) -> String {
     if let Some(f) = &r.failure {
         s.push_str(&format!("\n  {f}"));
     } else if let Some(f) = &r.first_attempt_failure {
-        s.push_str(&format!(
-            "\n  solved again from the other start (retry); the first attempt: {f}"
-        ));
+        s.push_str(&format!("\n  solved again (retry); the first attempt: {f}"));
     }
     s
 }
