@@ -203,8 +203,13 @@ fn draw_header<DB: DrawingBackend>(
     w: u32,
 ) -> Result<(), String> {
     let verdict = if report.success { "success" } else { "FAILED" };
+    let sets = if report.outer_sets {
+        ", outer sets"
+    } else {
+        ""
+    };
     let title = format!(
-        "{} — {}, rho {}, {} smoothing — {verdict}",
+        "{} — {}, rho {}, {} smoothing{sets} — {verdict}",
         report.scene, report.method, report.rho, report.smoothing
     );
     text(
