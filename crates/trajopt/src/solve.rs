@@ -288,22 +288,34 @@ impl std::str::FromStr for Sets {
 }
 
 /// True when every pair's smoothed sets (`bodies`) are at least `need`
-/// apart at configuration `q` (a static MOTT query from the exact
-/// polytopes' witness normal); false when a query fails.
+/// apart at configuration `q` ([`pair_offsets`]); false when a query
+/// fails.
 fn outer_offsets_at_least(scene: &Scene, bodies: &[CollisionBody], q: &[f64], need: f64) -> bool {
     let Ok(poses) = scene.body_poses(q) else {
         return false;
     };
+    (0..scene.pairs.len())
+        .all(|p| pair_offsets(scene, bodies, &poses, p).is_some_and(|(phi, _)| phi >= need))
+}
+
+/// Pair `p`'s offset between its smoothed sets (`bodies`) and its exact
+/// distance, at the bodies' `poses`: the static MOTT query started from
+/// the exact polytopes' witness normal; `None` when either query fails.
+fn pair_offsets(
+    scene: &Scene,
+    bodies: &[CollisionBody],
+    poses: &[mott_geometry::Pose],
+    p: usize,
+) -> Option<(f64, f64)> {
+    let &(a, b) = scene.pairs.get(p)?;
+    let (ba, bb) = (&bodies[a], &bodies[b]);
+    let exact =
+        mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b])
+            .ok()?;
     let solver = mott_geometry::MottSolver::default();
-    scene.pairs.iter().all(|&(a, b)| {
-        let (ba, bb) = (&bodies[a], &bodies[b]);
-        let exact =
-            mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b]);
-        exact.is_ok_and(|exact| {
-            crate::bodies::cold_mott_query(&solver, ba, &poses[a], bb, &poses[b], Some(&exact))
-                .is_ok_and(|m| m.phi >= need)
-        })
-    })
+    let m =
+        crate::bodies::cold_mott_query(&solver, ba, &poses[a], bb, &poses[b], Some(&exact)).ok()?;
+    Some((m.phi, exact.phi))
 }
 
 /// The NLP solver of the trajectory program.
@@ -1135,9 +1147,13 @@ fn active_pairs(
     let Some(d) = distance else {
         return Ok(None);
     };
-    let start = match &options.initial_guess {
-        Some(g) => g.clone(),
-        None => scene.straight_line(),
+    let straight;
+    let start: &[Vec<f64>] = match &options.initial_guess {
+        Some(g) => g,
+        None => {
+            straight = scene.straight_line();
+            &straight
+        }
     };
     // The scene's exact clearances, per knot; transposed to [pair][knot].
     let clearance = start
@@ -1226,23 +1242,14 @@ fn local_inset(
     t: usize,
     s: f64,
 ) -> f64 {
-    let (Some(&(a, b)), Some(q0), Some(q1)) =
-        (scene.pairs.get(p), trajectory.get(t), trajectory.get(t + 1))
-    else {
+    let (Some(q0), Some(q1)) = (trajectory.get(t), trajectory.get(t + 1)) else {
         return 0.0;
     };
     let Ok(poses) = scene.body_poses(&crate::scene::interpolate(q0, q1, s)) else {
         return 0.0;
     };
-    let (ba, bb) = (&bodies[a], &bodies[b]);
-    let Ok(exact) =
-        mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b])
-    else {
-        return 0.0;
-    };
-    let solver = mott_geometry::MottSolver::default();
-    match crate::bodies::cold_mott_query(&solver, ba, &poses[a], bb, &poses[b], Some(&exact)) {
-        Ok(m) if (m.phi - exact.phi).is_finite() => (m.phi - exact.phi).max(0.0),
+    match pair_offsets(scene, bodies, &poses, p) {
+        Some((phi, exact)) if (phi - exact).is_finite() => (phi - exact).max(0.0),
         _ => 0.0,
     }
 }
