@@ -14,7 +14,9 @@
 //! support points of [`crate::barrier`] (not with the MOTT equations),
 //! samples 98 directions (a Fibonacci sphere, the centre line and any
 //! hints such as the polytope witness normal), and refines the 4 best by
-//! Newton's method on the sphere with a line search on `F`. Apart, `F` has
+//! Newton's method on the sphere with a line search on `F` (saddle-free
+//! where `F` is not concave: each curvature taken with its magnitude),
+//! until the gradient vanishes or `F` stops rising. Apart, `F` has
 //! one local maximum on the sphere (it is concave and positively
 //! homogeneous), so the result is certain; overlapping, the sampling
 //! guards against the other local maxima.
@@ -49,6 +51,33 @@ pub struct ReferenceDistance {
     pub point_i: Point3<f64>,
     /// Support point of `j` along `-normal`.
     pub point_j: Point3<f64>,
+}
+
+/// Near the maximum (`|grad F|` below `STALL_GRADIENT` times the size), an
+/// accepted step that raises `F` by less than `STALL`, relative to
+/// `max(|F|, size)`, ends an ascent: the barrier support points are not
+/// more accurate, and the gradient stalls above the tolerance (measured:
+/// up to 100 steps of no progress per ascent at `|grad F| ~ 1e-10`).
+const STALL: f64 = 1e-15;
+/// See [`STALL`].
+const STALL_GRADIENT: f64 = 1e-8;
+
+/// The step `sum_k v_k (v_k . g) / max(|lambda_k|, floor)` over the
+/// eigenpairs of the symmetric 2 x 2 `h`, with the floor a thousandth of
+/// the largest magnitude: Newton's step where `h` is positive definite,
+/// an ascent step where it is not.
+fn saddle_free_step(
+    h: &nalgebra::Matrix2<f64>,
+    g: &nalgebra::Vector2<f64>,
+) -> nalgebra::Vector2<f64> {
+    let eig = h.symmetric_eigen();
+    let floor = 1e-3 * eig.eigenvalues.amax().max(1e-300);
+    let mut step = nalgebra::Vector2::zeros();
+    for k in 0..2 {
+        let v = eig.eigenvectors.column(k);
+        step += v * (v.dot(g) / eig.eigenvalues[k].abs().max(floor));
+    }
+    step
 }
 
 /// `F(a)`, both support points and the summed support sensitivities.
@@ -202,20 +231,28 @@ where
                 e2.dot(&(hr * e2)),
             );
             let g2 = nalgebra::Vector2::new(e1.dot(&gt), e2.dot(&gt));
-            let mut step = gt / size.max(1e-300);
-            if let Some(ch) = (-h2).cholesky() {
-                let s2 = ch.solve(&g2);
-                step = e1 * s2.x + e2 * s2.y;
-            }
+            let s2 = match (-h2).cholesky() {
+                Some(ch) => ch.solve(&g2),
+                // `F` is not concave here (overlapping bodies): the
+                // saddle-free Newton step, every curvature taken with its
+                // magnitude, ascends along the negative curvature too
+                // (measured: 4 ascents took 120-250 gradient-like steps
+                // without it, 25-40 with it).
+                None => saddle_free_step(&(-h2), &g2),
+            };
+            let mut step = e1 * s2.x + e2 * s2.y;
             if step.norm() > 0.5 {
                 step *= 0.5 / step.norm();
             }
             let mut s = 1.0;
             let mut moved = false;
+            let mut stalled = false;
             for _ in 0..40 {
                 let nn = (n + step * s).normalize();
                 let r = eval_w(&nn, Some(xi), Some(xj))?;
                 if r.0 >= f + 1e-4 * s * gt.dot(&step) {
+                    stalled =
+                        gt.norm() <= STALL_GRADIENT * size && r.0 - f <= STALL * f.abs().max(size);
                     n = nn;
                     (f, xi, xj, m) = r;
                     moved = true;
@@ -242,6 +279,9 @@ where
                     break;
                 }
             }
+            if stalled {
+                break;
+            }
         }
         if best.is_none_or(|b| f > b.phi) {
             best = Some(ReferenceDistance {
@@ -253,4 +293,57 @@ where
         }
     }
     Ok(best.expect("at least one candidate direction"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{MottSolver, Polytope, SmoothPolytope, Smoothing};
+    use nalgebra::{Matrix2, Vector2};
+
+    #[test]
+    fn saddle_free_step_is_newton_where_definite_and_ascends_where_not() {
+        let g = Vector2::new(0.3, -0.7);
+        let h = Matrix2::new(2.0, 0.5, 0.5, 1.0);
+        let newton = h.cholesky().unwrap().solve(&g);
+        assert!((saddle_free_step(&h, &g) - newton).norm() < 1e-14);
+        // Indefinite: the negative curvature is taken with its magnitude.
+        let h = Matrix2::new(2.0, 0.0, 0.0, -0.5);
+        let s = saddle_free_step(&h, &g);
+        assert!((s - Vector2::new(0.15, -1.4)).norm() < 1e-14);
+        assert!(s.dot(&g) > 0.0);
+        // A zero curvature is floored, not divided by.
+        let s = saddle_free_step(&Matrix2::new(1.0, 0.0, 0.0, 0.0), &g);
+        assert!(s.iter().all(|v| v.is_finite()));
+        assert!(s.dot(&g) > 0.0);
+    }
+
+    #[test]
+    fn overlapping_boxes_agree_with_the_mott_solver() {
+        // Deep overlaps, where F is not concave on the sphere.
+        let a = Polytope::cuboid(Vector3::new(0.3, 0.1, 0.2)).unwrap();
+        let b = Polytope::cuboid(Vector3::new(0.15, 0.15, 0.04)).unwrap();
+        let (sa, sb) = (
+            SmoothPolytope::new(&a, 3, Smoothing::OneSided).unwrap(),
+            SmoothPolytope::new(&b, 3, Smoothing::OneSided).unwrap(),
+        );
+        let solver = MottSolver::default();
+        let pa = Pose::from_xyz_rpy(0.0, 0.0, 0.0, 0.1, -0.2, 0.3);
+        for q in [
+            [0.1, 0.05, 0.0, 0.4, 0.2, -0.3],
+            [0.2, -0.1, 0.1, 1.2, 0.0, 0.7],
+            [0.0, 0.0, 0.05, 0.0, 0.9, 0.0],
+        ] {
+            let pb = Pose::from_coordinates(&q);
+            let r = smooth_distance(&sa, &pa, &sb, &pb, &[]).unwrap();
+            let s = solver.solve(&sa, &pa, &sb, &pb, None).unwrap();
+            assert!(r.phi < 0.0, "the boxes overlap at {q:?}");
+            assert!(
+                (s.phi - r.phi).abs() < 1e-8,
+                "{q:?}: solver {} reference {}",
+                s.phi,
+                r.phi
+            );
+        }
+    }
 }
