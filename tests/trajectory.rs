@@ -344,17 +344,21 @@ fn an_unsafe_solve_with_violated_offsets_fails() {
     }
 }
 
-/// A drone variant whose first attempt fails both ways, measured
-/// 2026-12-15, and whose retry from the other start certifies it, with
-/// inner sets and every pair at every knot (the retry is what this tests;
-/// with inner sets and the default active set the first attempt is
-/// certified, in 205 iterations):
+/// A first attempt that is not certified is retried from the other start,
+/// and the certified retry is returned with both attempts counted
+/// (measured 2026-12-15):
 /// - with the MOTT unknowns solved at every trial point and no
-///   continuation, the first attempt is not certified after 15 rounds, and
-///   the retry through the curvature stage is;
-/// - with the unknowns stepped linearly (`solve_auxiliary` off) the attempt
-///   through the default continuation fails (every hard repair round at
-///   the iteration limit), and the retry without it is certified.
+///   continuation: a drone variant, with inner sets and every pair at every
+///   knot, is not certified after 15 rounds, and the retry through the
+///   curvature stage is (with the default active set the first attempt is
+///   certified, in 205 iterations);
+/// - with the unknowns stepped linearly (`solve_auxiliary` off): dual_arm
+///   with inner sets and 4 rounds, whose attempt through the default
+///   continuation is not certified in them, and whose retry without it is.
+///   (Until the eighth session this case was the drone variant too: its
+///   attempt through the continuation failed after 12 solves and the
+///   retry was certified; since the reference distance's saddle-free
+///   ascents both fail there, a rounding-level change.)
 #[test]
 fn a_failed_continuation_is_retried_without_it() {
     let text = include_str!("data/drone_variant_49.json");
@@ -374,14 +378,21 @@ fn a_failed_continuation_is_retried_without_it() {
         .as_deref()
         .unwrap_or("");
     assert!(first.contains("not certified"), "{first}");
-    let mut options = every_pair;
+
+    let scene = load_scene("dual_arm").unwrap();
+    let mut options = SolveOptions {
+        sets: Sets::Inner,
+        ..SolveOptions::default()
+    };
+    options.safe_settings.max_rounds = 4;
     options.interior_point.solve_auxiliary = false;
     let o = run(&scene, &options);
     check_safe(&o, &scene);
     let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
     assert!(first.contains("not certified"), "{first}");
-    // Both attempts are counted: the first alone took 12 solves.
-    assert!(o.report.rounds > 12, "{}", o.report.rounds);
+    // Both attempts are counted: the first alone took 5 solves (the
+    // stage and 4 rounds).
+    assert!(o.report.rounds > 5, "{}", o.report.rounds);
     // The log holds both attempts: every round's iterations and its start.
     assert_eq!(
         o.report.convergence.len(),

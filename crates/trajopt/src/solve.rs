@@ -82,10 +82,10 @@
 //!    default has no stage) failed, through the curvature stage
 //!    ([`curvature_stage`]). The continuation is a convergence aid and can
 //!    set the path that fails, and so can its absence (measured: drone
-//!    variant 49 of `mott sweep`: with the unknowns stepped linearly, every
-//!    hard repair round at the iteration limit through `g1.0`, certified
-//!    without it; with the auxiliary solve, inner sets and every pair, not
-//!    certified without `g1.0`, certified through it).
+//!    variant 49 of `mott sweep` with inner sets and every pair: with the
+//!    auxiliary solve, not certified without `g1.0`, certified through it;
+//!    dual_arm with inner sets, 4 rounds and the unknowns stepped linearly:
+//!    not certified through `g1.0`, certified without it).
 //!
 //! The report's [`SolveReport::first_attempt_failure`] says why the first
 //! attempt failed; its counts and time cover every attempt.
@@ -1262,6 +1262,23 @@ fn local_inset(
 /// cluttered drone variants infeasible, up to 17 rounds).
 const SLIDE_SEGMENTS: usize = 4;
 
+/// Where a segment gets sub-knots besides its sampled minimum: spread over
+/// it, so that one round covers it.
+const SPREAD: [f64; 3] = [0.25, 0.5, 0.75];
+
+/// With outer sets, a certified segment next to an uncertified one of the
+/// same pair gets sub-knots ([`SPREAD`]) when the pair comes closer than
+/// this on it (m; the active set's [`ActiveSet::AUTO_DISTANCE`]).
+/// Measured on the sweep (seed 1, with the sub-knot at the deepest point
+/// of a covered segment): drone 16163 iterations in 254 solves against
+/// 18356 in 273, dual_arm 2163 in 57 against 3383 in 97. Without the
+/// distance condition the drone scene moved into an obstacle it had no
+/// constraint for (191 iterations against 142). With inner sets, whose
+/// margins grow at the knots too, every variant that has them took more
+/// iterations (dual_arm `--sets inner` 267 against 128), the bookshelf
+/// fewer (198 against 253): inner sets keep the rules before.
+const NEIGHBOUR_DISTANCE: f64 = ActiveSet::AUTO_DISTANCE;
+
 /// The repair of the safe mode (module docs, step 3). Returns true when a
 /// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
 /// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`;
@@ -1316,39 +1333,68 @@ fn repair(
                 }
             }
         }
+        // A new sub-knot at fraction `f` of segment `t`: the larger of its
+        // floor and the insets met nearby in earlier rounds.
+        let new_subknot = |t: usize, f: f64| SubKnot {
+            segment: t,
+            s: f,
+            pair: p,
+            margin: floor(p, t, f).max(seen_near(t) + s.target + s.step),
+        };
+        let has_subknots = |ks: &[SubKnot], t: usize| {
+            ks.iter()
+                .any(|k| k.pair == p && k.segment == t && k.s != 0.0)
+        };
+        // With outer sets, certified segments next to an uncertified one,
+        // where the pair comes within `NEIGHBOUR_DISTANCE`, get sub-knots
+        // too: the round after a repair tends to move the overlap there.
+        let uncertified = |t: usize| t < last && !v.certified[p][t];
+        for t in (0..last).filter(|_| outer) {
+            let beside = (t > 0 && uncertified(t - 1)) || uncertified(t + 1);
+            if uncertified(t)
+                || !beside
+                || v.segment_min[p][t] > NEIGHBOUR_DISTANCE
+                || has_subknots(subknots, t)
+            {
+                continue;
+            }
+            subknots.extend(SPREAD.iter().map(|&f| new_subknot(t, f)));
+            added = true;
+        }
         for t in 0..last {
             if v.certified[p][t] {
                 continue;
             }
             let seg = v.segment_min[p][t];
             let raise = (s.target - seg).max(0.0) + s.step;
-            let mut here: Vec<&mut SubKnot> = subknots
-                .iter_mut()
-                .filter(|k| k.pair == p && k.segment == t && k.s != 0.0)
-                .collect();
-            if here.is_empty() {
+            let deepest = v.segment_argmin[p][t].clamp(0.05, 0.95);
+            let near_deepest = |f: f64| (f - deepest).abs() < 0.1;
+            if !has_subknots(subknots, t) {
                 // Sub-knots at the sampled minimum and spread over the
                 // segment, so that one round covers it.
-                let mut at = vec![v.segment_argmin[p][t].clamp(0.05, 0.95)];
-                for f in [0.25, 0.5, 0.75] {
-                    if at.iter().all(|a| (a - f).abs() >= 0.1) {
-                        at.push(f);
-                    }
-                }
-                for f in at {
-                    let margin = floor(p, t, f).max(seen_near(t) + s.target + s.step);
-                    subknots.push(SubKnot {
-                        segment: t,
-                        s: f,
-                        pair: p,
-                        margin,
-                    });
+                subknots.push(new_subknot(t, deepest));
+                for &f in SPREAD.iter().filter(|&&f| !near_deepest(f)) {
+                    subknots.push(new_subknot(t, f));
                 }
                 added = true;
             } else {
-                for k in here.iter_mut() {
+                let mut covered = false;
+                for k in subknots
+                    .iter_mut()
+                    .filter(|k| k.pair == p && k.segment == t && k.s != 0.0)
+                {
                     let grown = k.margin + raise + 0.5 * k.margin;
                     k.margin = grown.max(floor(p, t, k.s));
+                    covered |= near_deepest(k.s);
+                }
+                // Raising margins elsewhere on the segment does not lift
+                // its deepest point: with outer sets, that gets a sub-knot
+                // of its own (measured on drone with neighbour sub-knots: a
+                // segment whose one sub-knot was at 0.5 touched at 0.27
+                // for five rounds).
+                if outer && !covered {
+                    subknots.push(new_subknot(t, deepest));
+                    added = true;
                 }
             }
         }
