@@ -1268,16 +1268,21 @@ const SPREAD: [f64; 3] = [0.25, 0.5, 0.75];
 
 /// With outer sets, a certified segment next to an uncertified one of the
 /// same pair gets sub-knots ([`SPREAD`]) when the pair comes closer than
-/// this on it (m; the active set's [`ActiveSet::AUTO_DISTANCE`]).
-/// Measured on the sweep (seed 1, with the sub-knot at the deepest point
-/// of a covered segment): drone 16163 iterations in 254 solves against
-/// 18356 in 273, dual_arm 2163 in 57 against 3383 in 97. Without the
-/// distance condition the drone scene moved into an obstacle it had no
-/// constraint for (191 iterations against 142). With inner sets, whose
-/// margins grow at the knots too, every variant that has them took more
-/// iterations (dual_arm `--sets inner` 267 against 128), the bookshelf
-/// fewer (198 against 253): inner sets keep the rules before.
-const NEIGHBOUR_DISTANCE: f64 = ActiveSet::AUTO_DISTANCE;
+/// this on it (m). Measured on the sweep (seed 1, with the sub-knot at the
+/// deepest point of a covered segment), drone iterations and solves, and
+/// the drone scene's iterations:
+/// - no neighbour sub-knots: 18356 in 273; 142;
+/// - 0.1 m: 16163 in 254; 143;
+/// - 0.15 m: 15419 in 246; 125 (2 solves);
+/// - 0.2 m and without the condition: 14794 in 241 and 14808 in 242; 191:
+///   its round 1 entered an obstacle at knots the active set had left out.
+///
+/// dual_arm took 2163 iterations in 57 solves at every distance (3383 in
+/// 97 without). With inner sets, whose margins grow at the knots too,
+/// every variant that has them took more iterations (dual_arm `--sets
+/// inner` 267 against 128), the bookshelf fewer (198 against 253): inner
+/// sets keep the rules before.
+const NEIGHBOUR_DISTANCE: f64 = 0.15;
 
 /// The repair of the safe mode (module docs, step 3). Returns true when a
 /// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
