@@ -40,7 +40,12 @@
 //!    bookshelf: the book's corner slid one or two segments earlier every
 //!    round). A margin copied from the
 //!    neighbouring knots is too small at an edge and too large on a face,
-//!    where it can make a narrow slot infeasible;
+//!    where it can make a narrow slot infeasible. With outer sets, a
+//!    segment whose sub-knots are all away from its smallest distance also
+//!    gets one there, and a certified segment next to an uncertified one
+//!    of the same pair, where the pair comes within 0.15 m,
+//!    gets sub-knots too (*neighbour sub-knots*: the next round tends to
+//!    move the overlap there);
 //! 4. stop when every knot is clear and every segment certified.
 //!
 //! **Active set** ([`SafeSettings::active_set`], a distance `d`; by
@@ -1354,17 +1359,19 @@ fn repair(
         // where the pair comes within `NEIGHBOUR_DISTANCE`, get sub-knots
         // too: the round after a repair tends to move the overlap there.
         let uncertified = |t: usize| t < last && !v.certified[p][t];
-        for t in (0..last).filter(|_| outer) {
-            let beside = (t > 0 && uncertified(t - 1)) || uncertified(t + 1);
-            if uncertified(t)
-                || !beside
-                || v.segment_min[p][t] > NEIGHBOUR_DISTANCE
-                || has_subknots(subknots, t)
-            {
-                continue;
+        if outer {
+            for t in 0..last {
+                let beside = (t > 0 && uncertified(t - 1)) || uncertified(t + 1);
+                if uncertified(t)
+                    || !beside
+                    || v.segment_min[p][t] > NEIGHBOUR_DISTANCE
+                    || has_subknots(subknots, t)
+                {
+                    continue;
+                }
+                subknots.extend(SPREAD.iter().map(|&f| new_subknot(t, f)));
+                added = true;
             }
-            subknots.extend(SPREAD.iter().map(|&f| new_subknot(t, f)));
-            added = true;
         }
         for t in 0..last {
             if v.certified[p][t] {
