@@ -1650,4 +1650,95 @@ mod tests {
         assert!(r.is_success());
         assert!(extended_warm_start(&program(false), &r).unwrap().is_none());
     }
+
+    /// One pair, 8 knots (7 segments): segment 3 overlaps (its deepest
+    /// point at 0.45), every other segment is certified; the pair is 0.05 m
+    /// away on segment 2 and 0.3 m on the others.
+    fn one_overlapping_segment() -> Verification {
+        let mut segment_min = vec![vec![0.3; 7]];
+        segment_min[0][2] = 0.05;
+        segment_min[0][3] = -0.01;
+        let mut certified = vec![vec![true; 7]];
+        certified[0][3] = false;
+        let mut segment_argmin = vec![vec![0.0; 7]];
+        segment_argmin[0][3] = 0.45;
+        Verification {
+            clearance: vec![vec![0.3; 8]],
+            segment_min,
+            certified,
+            segment_argmin,
+        }
+    }
+
+    fn repaired(outer: bool, subknots: &mut Vec<SubKnot>) -> bool {
+        let v = one_overlapping_segment();
+        let mut margins = vec![vec![1e-3; 8]];
+        let mut seen = vec![vec![0.0; 8]];
+        let inset = |_: usize, _: usize, _: f64| 0.0;
+        let s = SafeSettings::default();
+        repair(
+            &mut margins,
+            subknots,
+            &v,
+            &s,
+            outer,
+            &inset,
+            &mut seen,
+            None,
+        )
+    }
+
+    fn fractions(subknots: &[SubKnot], segment: usize) -> Vec<f64> {
+        let mut f: Vec<f64> = subknots
+            .iter()
+            .filter(|k| k.segment == segment)
+            .map(|k| k.s)
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    #[test]
+    fn outer_sets_give_near_neighbour_segments_sub_knots() {
+        let mut subknots = Vec::new();
+        assert!(repaired(true, &mut subknots));
+        // The overlapping segment: its deepest point and the spread,
+        // without 0.5 (within 0.1 of 0.45).
+        assert_eq!(fractions(&subknots, 3), vec![0.25, 0.45, 0.75]);
+        // Its neighbour within NEIGHBOUR_DISTANCE: the spread; the one
+        // beyond it: none.
+        assert_eq!(fractions(&subknots, 2), SPREAD.to_vec());
+        assert!(fractions(&subknots, 4).is_empty());
+        assert_eq!(subknots.len(), 6);
+        // Inner sets: the overlapping segment only.
+        let mut inner = Vec::new();
+        assert!(repaired(false, &mut inner));
+        assert_eq!(fractions(&inner, 3), vec![0.25, 0.45, 0.75]);
+        assert_eq!(inner.len(), 3);
+    }
+
+    #[test]
+    fn outer_sets_add_a_sub_knot_at_an_uncovered_deepest_point() {
+        // The overlapping segment has one sub-knot, at 0.8: with outer
+        // sets its margin grows and the deepest point (0.45) gets one; with
+        // inner sets only the margin grows.
+        let old = SubKnot {
+            segment: 3,
+            s: 0.8,
+            pair: 0,
+            margin: 1e-3,
+        };
+        for outer in [true, false] {
+            let mut subknots = vec![old];
+            repaired(outer, &mut subknots);
+            let on_3 = fractions(&subknots, 3);
+            assert_eq!(on_3, if outer { vec![0.45, 0.8] } else { vec![0.8] });
+            let grown = subknots.iter().find(|k| k.segment == 3 && k.s == 0.8);
+            assert!(grown.is_some_and(|k| k.margin > old.margin));
+        }
+        // A sub-knot within 0.1 of the deepest point covers it.
+        let mut subknots = vec![SubKnot { s: 0.5, ..old }];
+        repaired(true, &mut subknots);
+        assert_eq!(fractions(&subknots, 3), vec![0.5]);
+    }
 }
