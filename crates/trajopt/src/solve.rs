@@ -263,16 +263,27 @@ pub enum Sets {
 impl Sets {
     /// Whether the solve of `scene` with `options` uses outer sets.
     pub fn outer(self, scene: &Scene, options: &SolveOptions) -> Result<bool, TrajoptError> {
+        self.choose(scene, options).map(|(outer, _)| outer)
+    }
+
+    /// [`Sets::outer`], and the scene's outer bodies when `Auto` built them
+    /// for its check and chose them (the first attempt uses them).
+    fn choose(
+        self,
+        scene: &Scene,
+        options: &SolveOptions,
+    ) -> Result<(bool, Option<SceneBodies>), TrajoptError> {
         match self {
-            Sets::Inner => Ok(false),
-            Sets::Outer => Ok(true),
-            Sets::Auto if !(options.safe && options.auxiliary_unknowns()) => Ok(false),
+            Sets::Inner => Ok((false, None)),
+            Sets::Outer => Ok((true, None)),
+            Sets::Auto if !(options.safe && options.auxiliary_unknowns()) => Ok((false, None)),
             Sets::Auto => {
                 let bodies = collision_bodies(scene, options.curvature_floor, true)?;
                 let need = options.safe_settings.initial_margin;
-                Ok([&scene.start, &scene.goal]
+                let outer = [&scene.start, &scene.goal]
                     .into_iter()
-                    .all(|q| outer_offsets_at_least(scene, &bodies, q, need)))
+                    .all(|q| outer_offsets_at_least(scene, &bodies, q, need));
+                Ok((outer, outer.then(|| Arc::new(bodies))))
             }
         }
     }
@@ -291,6 +302,9 @@ impl std::str::FromStr for Sets {
         }
     }
 }
+
+/// A scene's smoothed bodies, shared by the programs built on them.
+type SceneBodies = Arc<Vec<CollisionBody>>;
 
 /// True when every pair's smoothed sets (`bodies`) are at least `need`
 /// apart at configuration `q` ([`pair_offsets`]); false when a query
@@ -702,14 +716,14 @@ pub fn solve(
         .continuation
         .clone()
         .unwrap_or_else(|| default_continuation(options));
-    let outer = options.sets.outer(scene, options)?;
+    let (outer, outer_bodies) = options.sets.choose(scene, options)?;
     let mut first = attempt(
         scene,
         options,
         outer,
+        outer_bodies,
         &stages,
-        started,
-        Tally::default(),
+        Tally::new(started),
         progress,
     )?;
     if first.report.success || !(options.safe && options.retry_without_continuation) {
@@ -742,13 +756,9 @@ pub fn solve(
     // whichever result is returned carries the totals of all.
     let first_failure = first.report.failure.clone().unwrap_or_default();
     let mut failures = first_failure.clone();
-    let mut tally = Tally {
-        rounds: first.report.rounds,
-        iterations: first.report.iterations,
-        convergence: std::mem::take(&mut first.report.convergence),
-    };
+    let mut tally = Tally::after(started, &mut first.report);
     for (outer, stages, again) in retries {
-        let mut next = attempt(scene, options, outer, &stages, started, tally, progress)?;
+        let mut next = attempt(scene, options, outer, None, &stages, tally, progress)?;
         if next.report.success {
             next.report.first_attempt_failure = Some(failures);
             return Ok(next);
@@ -758,11 +768,7 @@ pub fn solve(
             next.report.failure.as_deref().unwrap_or_default()
         );
         first.report.solve_ms = next.report.solve_ms;
-        tally = Tally {
-            rounds: next.report.rounds,
-            iterations: next.report.iterations,
-            convergence: std::mem::take(&mut next.report.convergence),
-        };
+        tally = Tally::after(started, &mut next.report);
     }
     // Every attempt failed: the first attempt's result, with the failures
     // and totals of all.
@@ -775,26 +781,50 @@ pub fn solve(
     Ok(first)
 }
 
-/// Rounds, iterations and the convergence log of earlier attempts of the
-/// same solve, which an attempt continues.
-#[derive(Default)]
+/// When the solve started, and the rounds, iterations and convergence log
+/// of its earlier attempts, which an attempt continues.
 struct Tally {
+    started: Instant,
     rounds: usize,
     iterations: usize,
     convergence: Vec<IterationJson>,
 }
 
+impl Tally {
+    /// Nothing counted yet.
+    fn new(started: Instant) -> Self {
+        Self {
+            started,
+            rounds: 0,
+            iterations: 0,
+            convergence: Vec::new(),
+        }
+    }
+
+    /// The counts of `report`'s attempt (its log moved out).
+    fn after(started: Instant, report: &mut SolveReport) -> Self {
+        Self {
+            started,
+            rounds: report.rounds,
+            iterations: report.iterations,
+            convergence: std::mem::take(&mut report.convergence),
+        }
+    }
+}
+
 /// One attempt of [`solve`]: the continuation `stages`, then the scene's
-/// bodies and the safe mode's rounds.
+/// bodies (`bodies`, if the caller built them with these sets already) and
+/// the safe mode's rounds.
 fn attempt(
     scene: &Scene,
     options: &SolveOptions,
     outer: bool,
+    bodies: Option<SceneBodies>,
     stages: &[Stage],
-    started: Instant,
     tally: Tally,
     progress: &mut dyn FnMut(&ProgressEvent),
 ) -> Result<SolveOutcome, TrajoptError> {
+    let started = tally.started;
     let ss = &options.safe_settings;
     let model = Arc::new(scene.model.clone());
     let (np, t_len) = (scene.pairs.len(), scene.knots);
@@ -863,7 +893,10 @@ fn attempt(
         stage_result = Some(r);
     }
 
-    let bodies = Arc::new(collision_bodies(scene, options.curvature_floor, outer)?);
+    let bodies = match bodies {
+        Some(b) => b,
+        None => Arc::new(collision_bodies(scene, options.curvature_floor, outer)?),
+    };
     // The program on the scene's bodies with these margins, start and
     // sub-knots (the first solve, a retry, a round with new sub-knots).
     let build = |margins: &[Vec<f64>], guess: Option<&[Vec<f64>]>, subknots: &[SubKnot]| {
@@ -1351,10 +1384,9 @@ fn repair(
             pair: p,
             margin: floor(p, t, f).max(seen_near(t) + s.target + s.step),
         };
-        let has_subknots = |ks: &[SubKnot], t: usize| {
-            ks.iter()
-                .any(|k| k.pair == p && k.segment == t && k.s != 0.0)
-        };
+        // The pair's sub-knots between the knots of segment `t`.
+        let on_segment = |k: &SubKnot, t: usize| k.pair == p && k.segment == t && k.s != 0.0;
+        let has_subknots = |ks: &[SubKnot], t: usize| ks.iter().any(|k| on_segment(k, t));
         // With outer sets, certified segments next to an uncertified one,
         // where the pair comes within `NEIGHBOUR_DISTANCE`, get sub-knots
         // too: the round after a repair tends to move the overlap there.
@@ -1391,10 +1423,7 @@ fn repair(
                 added = true;
             } else {
                 let mut covered = false;
-                for k in subknots
-                    .iter_mut()
-                    .filter(|k| k.pair == p && k.segment == t && k.s != 0.0)
-                {
+                for k in subknots.iter_mut().filter(|k| on_segment(k, t)) {
                     let grown = k.margin + raise + 0.5 * k.margin;
                     k.margin = grown.max(floor(p, t, k.s));
                     covered |= near_deepest(k.s);
