@@ -58,6 +58,46 @@ fn freebody_is_solved_safely() {
     assert!(o.report.cost > 20.84, "{}", o.report.cost);
 }
 
+/// With convexified Hessians (`SolveOptions::convexify`) freebody is
+/// certified as well, in fewer iterations than by default (36 against 47
+/// when this was written: its first round's indefinite Hessians no longer
+/// need a large `delta_w`; docs/trajectory.md, "Convexified Hessians"),
+/// and so is freebody with `mott-bilevel`.
+#[test]
+fn freebody_is_solved_safely_with_convexified_hessians() {
+    let scene = load_scene("freebody").unwrap();
+    let plain = run(&scene, &SolveOptions::default());
+    let options = SolveOptions {
+        convexify: true,
+        ..SolveOptions::default()
+    };
+    assert!(options.convexification());
+    let o = run(&scene, &options);
+    check_safe(&o, &scene);
+    assert!(
+        o.report.iterations < plain.report.iterations,
+        "{} iterations against {}",
+        o.report.iterations,
+        plain.report.iterations
+    );
+    let bilevel = SolveOptions {
+        method: Method::MottBilevel,
+        ..options.clone()
+    };
+    assert!(bilevel.convexification());
+    check_safe(&run(&scene, &bilevel), &scene);
+    // Not for the methods whose evaluators have none.
+    for method in [Method::MottLiteral, Method::Dcol] {
+        assert!(
+            !SolveOptions {
+                method,
+                ..options.clone()
+            }
+            .convexification()
+        );
+    }
+}
+
 #[test]
 fn drone_is_solved_safely() {
     let scene = load_scene("drone").unwrap();

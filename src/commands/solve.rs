@@ -5,7 +5,7 @@
 //!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
 //!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
-//!                  [--active-distance D|all|auto] [--verbose]
+//!                  [--active-distance D|all|auto] [--convexify] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -129,6 +129,14 @@ pub struct SolveArgs {
     /// verification still checks every pair.
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
+    /// With `mott` or `mott-bilevel` and the interior-point backend: on an
+    /// iteration whose exact Hessian has the wrong inertia, remove the
+    /// negative curvature of each pair's reduced Hessian instead of
+    /// regularizing every direction (off by default: fewer iterations, but
+    /// not less time on every scene; docs/trajectory.md, "Convexified
+    /// Hessians").
+    #[arg(long)]
+    pub convexify: bool,
 }
 
 /// A continuation stage from the command line: `gF` (curvature floor F
@@ -216,6 +224,7 @@ impl SolveArgs {
         options.sets = if self.outer { Sets::Outer } else { self.sets };
         options.parallel_evaluation = !self.sequential;
         options.retry_without_continuation = !self.no_retry;
+        options.convexify = self.convexify;
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
         options.safe_settings.active_set = self.active_distance;
         if !self.continuation.is_empty() {

@@ -4,7 +4,7 @@
 //! ```text
 //! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
-//!            [--active-distance D|all|auto] [--sets inner|outer|auto]
+//!            [--active-distance D|all|auto] [--sets inner|outer|auto] [--convexify]
 //! ```
 //!
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
@@ -86,6 +86,9 @@ pub struct Args {
     /// `auto` (the default).
     #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
     pub sets: Sets,
+    /// Convexified Hessians, as `mott solve --convexify`.
+    #[arg(long)]
+    pub convexify: bool,
 }
 
 /// Draws per variant before giving up.
@@ -303,6 +306,7 @@ fn run_variant(
     };
     options.safe_settings.active_set = args.active_distance;
     options.sets = args.sets;
+    options.convexify = args.convexify;
     match solve(&scene, &options, &mut |_| {}) {
         Ok(o) => {
             let rep = o.report;
@@ -529,6 +533,7 @@ mod tests {
             sequential: false,
             active_distance: ActiveSet::Auto,
             sets: Sets::Auto,
+            convexify: false,
         }
     }
 

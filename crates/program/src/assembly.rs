@@ -338,6 +338,9 @@ pub struct Assembly<'p> {
     pub hessian_available: bool,
     /// Name of the first binding without second derivatives, if any.
     pub missing_hessian: Option<String>,
+    /// Some constraint offers a Hessian convexification
+    /// ([`crate::Evaluator::has_hessian_convexification`]).
+    pub convexifiable: bool,
     costs: Vec<CostSlot>,
     constraints: Vec<ConstraintSlot>,
     /// One per entry of `constraints`, for the evaluations split between
@@ -424,6 +427,7 @@ impl<'p> Assembly<'p> {
         let mut hess_entries: Vec<(usize, usize)> = Vec::new();
         let mut hess_mults: Vec<f64> = Vec::new();
         let mut missing_hessian = None;
+        let mut convexifiable = false;
         // The costs' gather and output buffers: the largest any cost
         // needs (the constraints have their own, see `Scratch`).
         let mut max_in = 0;
@@ -507,6 +511,7 @@ impl<'p> Assembly<'p> {
                     });
                 }
                 ConstraintTerm::Generic(f) => {
+                    convexifiable |= f.has_hessian_convexification();
                     let jstart = jac_entries.len();
                     jac_entries.extend(
                         f.jacobian_sparsity()
@@ -633,6 +638,7 @@ impl<'p> Assembly<'p> {
             hess_cols: hess_pattern.iter().map(|e| e.1).collect(),
             hessian_available: missing_hessian.is_none(),
             missing_hessian,
+            convexifiable,
             costs,
             constraints,
             scratch,
@@ -985,9 +991,40 @@ impl<'p> Assembly<'p> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalFailure> {
+        self.hessian_pass(x, sigma, lambda, values, false)
+    }
+
+    /// The sum of the constraints' Hessian convexifications
+    /// ([`crate::Evaluator::hessian_convexification`]) at `x` with
+    /// multipliers `lambda`, in the order of `hess_rows`, `hess_cols`: a
+    /// positive semidefinite term to add to [`Assembly::hessian_values`].
+    pub fn convexification_values(
+        &mut self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalFailure> {
+        self.hessian_pass(x, 0.0, lambda, values, true)
+    }
+
+    /// The Hessian of the Lagrangian, or with `convexify` the
+    /// constraints' convexification terms alone (no costs).
+    fn hessian_pass(
+        &mut self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+        convexify: bool,
+    ) -> Result<(), EvalFailure> {
         self.timed(Kind::Hessian, |s| {
             values.iter_mut().for_each(|v| *v = 0.0);
-            for slot in &s.costs {
+            let costs = if convexify {
+                &s.costs[..0]
+            } else {
+                &s.costs[..]
+            };
+            for slot in costs {
                 let cost = &s.prog.costs[slot.binding];
                 match &cost.term {
                     CostTerm::Linear { .. } => {}
@@ -1023,6 +1060,9 @@ impl<'p> Assembly<'p> {
                     let ConstraintTerm::Generic(f) = &con.term else {
                         return Ok(());
                     };
+                    if convexify && !f.has_hessian_convexification() {
+                        return Ok(());
+                    }
                     let lam = &lambda[slot.row_offset..slot.row_offset + slot.rows];
                     if lam.iter().all(|&l| l == 0.0) {
                         return Ok(());
@@ -1033,7 +1073,11 @@ impl<'p> Assembly<'p> {
                     let (xl, ll) = (&sc.x[..nv], &sc.lambda[..slot.rows]);
                     let out = &mut sc.out[..slot.hess_map.len()];
                     guarded(&con.name, EvalStage::ConstraintHessian, out, |o| {
-                        f.hessian(xl, ll, o)
+                        if convexify {
+                            f.hessian_convexification(xl, ll, o)
+                        } else {
+                            f.hessian(xl, ll, o)
+                        }
                     })?;
                     sc.evaluated = true;
                     Ok(())

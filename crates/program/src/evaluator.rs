@@ -148,6 +148,38 @@ pub trait Evaluator: Send + Sync {
         let _ = (x, lambda, values);
         Err(EvalError::new("this evaluator has no Hessian"))
     }
+    /// Whether the evaluator offers a Hessian convexification
+    /// ([`Evaluator::hessian_convexification`]). Default: `false`.
+    fn has_hessian_convexification(&self) -> bool {
+        false
+    }
+    /// Writes a positive semidefinite term `C` that removes the negative
+    /// curvature this evaluator can find in the Hessian of `lambda^T f` at
+    /// `x`, in the order of [`Evaluator::hessian_sparsity`] (zeros where it
+    /// has none). Only called when [`Evaluator::has_hessian_convexification`]
+    /// is `true`, usually right after [`Evaluator::hessian`] at the same
+    /// `x` and `lambda`. Default: `C = 0`.
+    ///
+    /// For equations `F(q, z) = 0` that determine some inputs `z` (for
+    /// example the auxiliary unknowns of [`Evaluator::solve_auxiliary`]),
+    /// the curvature that matters is that of the reduced Hessian
+    /// `R = Z^T H Z`, `Z = [I; -J_z^-1 J_q]`, over `q`: with
+    /// `R = V diag(d) V^T`, the term `V diag(max(-d, 0)) V^T` on the
+    /// `q`-`q` block makes `R + C` positive semidefinite and leaves `R`'s
+    /// other directions as they were. The interior-point method adds the
+    /// constraints' terms on an iteration whose exact Hessian gives the KKT
+    /// matrix the wrong inertia, before it adds `delta_w I` to the whole
+    /// Hessian ([`crate::InteriorPointSettings::convexify`]).
+    fn hessian_convexification(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let _ = (x, lambda);
+        values.fill(0.0);
+        Ok(())
+    }
     /// The inputs that this evaluator's equations determine once the
     /// others are fixed (its *auxiliary unknowns*, sorted; see
     /// [`Evaluator::solve_auxiliary`]). Default: none.

@@ -184,11 +184,45 @@ impl Evaluator for Interpolated {
     }
 
     fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.mapped_hessian(x, lambda, values, false)
+    }
+
+    fn has_hessian_convexification(&self) -> bool {
+        self.inner.has_hessian_convexification()
+    }
+
+    /// The inner evaluator's convexification `C`, mapped: with `A` the
+    /// interpolation, `A^T C A` is positive semidefinite too.
+    fn hessian_convexification(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.mapped_hessian(x, lambda, values, true)
+    }
+}
+
+impl Interpolated {
+    /// The inner evaluator's Hessian (its convexification with
+    /// `convexify`) on this evaluator's inputs.
+    fn mapped_hessian(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+        convexify: bool,
+    ) -> Result<(), EvalError> {
         let mut g = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let b = &mut *g;
         self.inner_x(x, &mut b.x);
         b.hess.fill(0.0);
-        self.inner.hessian(&b.x, lambda, &mut b.hess)?;
+        if convexify {
+            self.inner
+                .hessian_convexification(&b.x, lambda, &mut b.hess)?;
+        } else {
+            self.inner.hessian(&b.x, lambda, &mut b.hess)?;
+        }
         values.fill(0.0);
         for (k, v) in b.hess.iter().enumerate() {
             for &(slot, f) in &self.hess_targets[self.hess_start[k]..self.hess_start[k + 1]] {

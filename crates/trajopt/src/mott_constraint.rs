@@ -34,12 +34,24 @@
 //! axis `w_k` (multiplier `m_k`) and a world weight `mu`,
 //! `d2 (mu . R d(u)) / dq_k du = m_k (mu x w_k)^T R dd/du`, and the same
 //! with `dd/du = I` for points.
+//!
+//! **Hessian convexification** ([`KnotMott::with_convexification`], full
+//! form). Along the solutions `z(q)` of a pair's conditions `F = 0`, the
+//! Hessian of `l . F` is the reduced `R = Z^T H Z`, `Z = [I; dz/dq]`,
+//! `dz/dq = -J_z^-1 J_q`; with the adjoint multipliers it is
+//! `lambda_phi` times the Hessian of `phi(q)`, which has negative
+//! curvature (the distance of convex sets is convex in their translation,
+//! and `lambda_phi` enters the Lagrangian with the sign that flips it).
+//! The evaluator's term `C = V diag(max(-d, 0)) V^T` (`R = V diag(d)
+//! V^T`) on the pair's `q`-`q` block makes `R + C` the positive part of
+//! `R`, so that the interior-point backend need not shift every direction
+//! by `delta_w` (docs/trajectory.md, "Convexified Hessians").
 
 use crate::bodies::{CollisionBody, DirectionField, field_and_contraction, field_at};
 use mott_geometry::mott::FullUnknowns;
 use mott_kinematics::{JointKind, LinkId, Model, Workspace};
 use mott_program::{EvalError, Evaluator};
-use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, SVector, Vector3};
+use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, SMatrix, SVector, Vector3};
 use std::sync::{Arc, Mutex};
 
 /// Which statement of the MOTT conditions.
@@ -104,6 +116,22 @@ struct PairLayout {
     /// Slot in the evaluator's Hessian pattern of each block entry (pairs
     /// that share joint variables share `q`-`q` slots).
     hess_slots: Vec<usize>,
+    /// The slots of the lower `q`-`q` block, row by row (with the
+    /// convexification; empty without).
+    qq_slots: Vec<usize>,
+}
+
+/// The pairs' exact Hessian blocks of the last [`Evaluator::hessian`]
+/// call and its inputs, for [`Evaluator::hessian_convexification`] at the
+/// same point (with the convexification).
+struct SavedBlocks {
+    x: Vec<f64>,
+    lambda: Vec<f64>,
+    /// Per pair, its lower block (`q` and unknowns).
+    blocks: Vec<DMatrix<f64>>,
+    /// Per pair, whether `blocks` holds it (not when its multipliers were
+    /// zero).
+    valid: Vec<bool>,
 }
 
 struct Scratch {
@@ -114,6 +142,7 @@ struct Scratch {
     hess_n: DMatrix<f64>,
     block_jac: DMatrix<f64>,
     block_hess: DMatrix<f64>,
+    saved: SavedBlocks,
 }
 
 /// The MOTT conditions of some pairs at one knot. See the module docs.
@@ -128,6 +157,9 @@ pub struct KnotMott {
     /// The pairs' unknowns are auxiliary unknowns
     /// ([`KnotMott::with_auxiliary`]).
     auxiliary: bool,
+    /// It offers a Hessian convexification
+    /// ([`KnotMott::with_convexification`]).
+    convexify: bool,
     scratch: Mutex<Scratch>,
 }
 
@@ -146,6 +178,30 @@ impl KnotMott {
         pairs: &[(usize, usize)],
         form: MottForm,
     ) -> Self {
+        Self::build(model, bodies, pairs, form, false)
+    }
+
+    /// With `on` (and the full-rank form), the evaluator offers a Hessian
+    /// convexification ([`Evaluator::hessian_convexification`]): per pair,
+    /// the term that makes its reduced Hessian positive semidefinite. Its
+    /// Hessian pattern then has the whole `q`-`q` block of every pair (the
+    /// term couples the two bodies' variables).
+    pub fn with_convexification(self, on: bool) -> Self {
+        let on = on && self.form == MottForm::Full;
+        if on == self.convexify {
+            return self;
+        }
+        let pairs: Vec<(usize, usize)> = self.pairs().collect();
+        Self::build(self.model, self.bodies, &pairs, self.form, on).with_auxiliary(self.auxiliary)
+    }
+
+    fn build(
+        model: Arc<Model>,
+        bodies: Arc<Vec<CollisionBody>>,
+        pairs: &[(usize, usize)],
+        form: MottForm,
+        convexify: bool,
+    ) -> Self {
         let nq = model.num_variables();
         let (nz, nr) = (form.unknowns(), form.rows());
         let mut layouts = Vec::with_capacity(pairs.len());
@@ -161,7 +217,7 @@ impl KnotMott {
             for (c, &v) in q.iter().enumerate() {
                 q_col[v] = c;
             }
-            let (jac, hess) = block_structure(form, &qa, &qb, &q_col, q.len());
+            let (jac, hess) = block_structure(form, &qa, &qb, &q_col, q.len(), convexify);
             let map_col = |c: usize| {
                 if c < q.len() {
                     q[c]
@@ -186,6 +242,7 @@ impl KnotMott {
                 jac,
                 hess,
                 hess_slots: Vec::new(),
+                qq_slots: Vec::new(),
             });
         }
         let mut hess_pattern: Vec<(usize, usize)> =
@@ -201,6 +258,16 @@ impl KnotMott {
                         .expect("entry is in the pattern")
                 })
                 .collect();
+            if convexify {
+                let nqc = layout.q.len();
+                layout.qq_slots = (0..nqc)
+                    .flat_map(|r| (0..=r).map(move |c| (r, c)))
+                    .map(|e| {
+                        let k = layout.hess.binary_search(&e).expect("q-q entry");
+                        layout.hess_slots[k]
+                    })
+                    .collect();
+            }
         }
         let max_cols = layouts.iter().map(|l| l.q.len() + nz).max().unwrap_or(nz);
         let scratch = Scratch {
@@ -211,6 +278,18 @@ impl KnotMott {
             hess_n: DMatrix::zeros(nq, nq),
             block_jac: DMatrix::zeros(nr, max_cols),
             block_hess: DMatrix::zeros(max_cols, max_cols),
+            saved: SavedBlocks {
+                x: Vec::new(),
+                lambda: Vec::new(),
+                blocks: layouts
+                    .iter()
+                    .map(|l| {
+                        let n = if convexify { l.q.len() + nz } else { 0 };
+                        DMatrix::zeros(n, n)
+                    })
+                    .collect(),
+                valid: vec![false; layouts.len()],
+            },
         };
         Self {
             model,
@@ -221,6 +300,7 @@ impl KnotMott {
             jac_pattern,
             hess_pattern,
             auxiliary: false,
+            convexify,
             scratch: Mutex::new(scratch),
         }
     }
@@ -254,6 +334,22 @@ impl KnotMott {
 /// A sparsity pattern: `(row, col)` entries.
 type Pattern = Vec<(usize, usize)>;
 
+/// `V diag(max(-d, 0)) V^T` for the symmetric `r = V diag(d) V^T`: the
+/// smallest (in every unitarily invariant norm) positive semidefinite `C`
+/// with `r + C` positive semidefinite.
+pub(crate) fn negative_part(r: &DMatrix<f64>) -> DMatrix<f64> {
+    let e = r.clone().symmetric_eigen();
+    let n = r.nrows();
+    let mut c = DMatrix::zeros(n, n);
+    for (k, &d) in e.eigenvalues.iter().enumerate() {
+        if d < 0.0 {
+            let v = e.eigenvectors.column(k);
+            c.ger(-d, &v, &v, 1.0);
+        }
+    }
+    c
+}
+
 /// The structural nonzeros of one pair's Jacobian and Hessian blocks, in
 /// block coordinates (columns: the pair's `q` first, then its unknowns).
 fn block_structure(
@@ -262,6 +358,7 @@ fn block_structure(
     qb: &[usize],
     q_col: &[usize],
     nqc: usize,
+    full_qq: bool,
 ) -> (Pattern, Pattern) {
     let z = |k: usize| nqc + k;
     let mut jac = Vec::new();
@@ -309,6 +406,15 @@ fn block_structure(
     jac.dedup();
 
     let mut hess = Vec::new();
+    if full_qq {
+        // The whole q-q block: the convexification
+        // (`KnotMott::reduced_correction`) couples the two bodies' variables.
+        for r in 0..nqc {
+            for c in 0..=r {
+                hess.push((r, c));
+            }
+        }
+    }
     for vars in [qa, qb] {
         for &v in vars {
             for &w in vars {
@@ -591,8 +697,10 @@ impl Evaluator for KnotMott {
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
         let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        let save = self.convexify;
         values.fill(0.0);
         for (p, layout) in self.pairs.iter().enumerate() {
+            s.saved.valid[p] = false;
             let l = &lambda[p * nr..(p + 1) * nr];
             if l.iter().all(|&v| v == 0.0) {
                 continue;
@@ -602,12 +710,104 @@ impl Evaluator for KnotMott {
             for (&(r, c), &slot) in layout.hess.iter().zip(&layout.hess_slots) {
                 values[slot] += s.block_hess[(r, c)];
             }
+            if save {
+                let n = layout.q.len() + nz;
+                s.saved.blocks[p].copy_from(&s.block_hess.view((0, 0), (n, n)));
+                s.saved.valid[p] = true;
+            }
+        }
+        if save {
+            s.saved.x.clear();
+            s.saved.x.extend_from_slice(x);
+            s.saved.lambda.clear();
+            s.saved.lambda.extend_from_slice(lambda);
+        }
+        Ok(())
+    }
+
+    fn has_hessian_convexification(&self) -> bool {
+        self.convexify
+    }
+
+    /// Per pair, the term that makes its reduced Hessian positive
+    /// semidefinite, on its `q`-`q` block (module docs).
+    fn hessian_convexification(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        values.fill(0.0);
+        if !self.convexify {
+            return Ok(());
+        }
+        let mut guard = self.lock();
+        let s = &mut *guard;
+        self.update(s, &x[..self.nq])?;
+        let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        let saved = s.saved.x.as_slice() == x && s.saved.lambda.as_slice() == lambda;
+        for (p, layout) in self.pairs.iter().enumerate() {
+            let l = &lambda[p * nr..(p + 1) * nr];
+            if l.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            let o = self.unknowns_offset(p);
+            let zp = &x[o..o + nz];
+            let n = layout.q.len() + nz;
+            if saved && s.saved.valid[p] {
+                s.block_hess
+                    .view_mut((0, 0), (n, n))
+                    .copy_from(&s.saved.blocks[p]);
+            } else {
+                self.fill_hessian_block(s, p, zp, l)?;
+            }
+            if let Some(c) = self.reduced_correction(s, p, zp)? {
+                let nqc = layout.q.len();
+                let lower = (0..nqc).flat_map(|r| (0..=r).map(move |c| (r, c)));
+                for ((r, col), &slot) in lower.zip(&layout.qq_slots) {
+                    values[slot] += c[(r, col)];
+                }
+            }
         }
         Ok(())
     }
 }
 
 impl KnotMott {
+    /// The positive semidefinite `q`-`q` term `C` that makes pair `p`'s
+    /// reduced Hessian `R = Z^T H Z` positive semidefinite
+    /// ([`negative_part`]), with `H` the pair's block of `l . F_p` in
+    /// `s.block_hess` (lower triangle), `Z = [I; dz/dq]` and
+    /// `dz/dq = -J_z^-1 J_q` at its unknowns `zp`. `R` is the Hessian over
+    /// `q` of `l . F_p` along the solutions `z(q)` of `F_p = 0` (with the
+    /// adjoint multipliers: `lambda_phi` times the Hessian of `phi(q)`).
+    /// `None` when `J_z` is singular.
+    fn reduced_correction(
+        &self,
+        s: &mut Scratch,
+        p: usize,
+        zp: &[f64],
+    ) -> Result<Option<DMatrix<f64>>, EvalError> {
+        let nqc = self.pairs[p].q.len();
+        let n = nqc + 12;
+        // A symmetric copy of the block (the Jacobian goes into the same
+        // scratch).
+        let mut h = s.block_hess.view((0, 0), (n, n)).clone_owned();
+        h.fill_upper_triangle_with_lower_triangle();
+        self.fill_jacobian_block(s, p, zp)?;
+        let jz = SMatrix::<f64, 12, 12>::from_fn(|r, c| s.block_jac[(r, nqc + c)]);
+        let jq = s.block_jac.view((0, 0), (12, nqc)).clone_owned();
+        let Some(dz) = jz.lu().solve(&jq) else {
+            return Ok(None);
+        };
+        // H Z = H[:, q] - H[:, z] J_z^-1 J_q, R = (H Z)[q] - (J_z^-1 J_q)^T (H Z)[z].
+        let mut hz = h.columns(0, nqc).clone_owned();
+        hz.gemm(-1.0, &h.columns(nqc, 12), &dz, 1.0);
+        let mut red = hz.rows(0, nqc).clone_owned();
+        red.gemm_tr(-1.0, &dz, &hz.rows(nqc, 12), 1.0);
+        Ok(Some(negative_part(&red)))
+    }
+
     /// Fills `s.block_jac` with pair `p`'s dense Jacobian block at its
     /// unknowns `zp` (the scratch must be updated to the knot's `q`).
     fn fill_jacobian_block(&self, s: &mut Scratch, p: usize, zp: &[f64]) -> Result<(), EvalError> {

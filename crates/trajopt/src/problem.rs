@@ -187,6 +187,9 @@ pub(crate) struct ProgramSpec<'a> {
     /// The MOTT unknowns are auxiliary unknowns of their evaluators
     /// (module docs; the full-rank form only).
     pub auxiliary: bool,
+    /// The MOTT evaluators offer their Hessian convexification
+    /// ([`KnotMott::with_convexification`]; `mott` and `mott-bilevel`).
+    pub convexify: bool,
     /// `active[p][t]`: pair `p` has a collision constraint at knot `t`
     /// (`None`: every pair at every knot); the safe mode's active set.
     pub active: Option<&'a [Vec<bool>]>,
@@ -263,6 +266,7 @@ impl TrajectoryProgram {
             subknots,
             parallel_evaluation,
             auxiliary,
+            convexify,
             active,
         } = *spec;
         let auxiliary = auxiliary && method.form() == Some(MottForm::Full);
@@ -341,6 +345,7 @@ impl TrajectoryProgram {
             boxes: &boxes,
             nq,
             auxiliary,
+            convexify,
         };
         let all_pairs: Vec<usize> = (0..scene.pairs.len()).collect();
         let mut knots = Vec::new();
@@ -437,6 +442,7 @@ struct Ctx<'a> {
     boxes: &'a [PairBox],
     nq: usize,
     auxiliary: bool,
+    convexify: bool,
 }
 
 impl Ctx<'_> {
@@ -500,7 +506,8 @@ impl Ctx<'_> {
                     Variables::concat(&std::iter::once(&qvars).chain(z.iter()).collect::<Vec<_>>());
                 let ev = wrap(Arc::new(
                     KnotMott::new(self.model.clone(), self.bodies.clone(), &pairs, form)
-                        .with_auxiliary(self.auxiliary),
+                        .with_auxiliary(self.auxiliary)
+                        .with_convexification(self.convexify),
                 ));
                 let constraint = prog.add_constraint_shared(ev, 0.0, 0.0, &inputs)?;
                 prog.set_description(&constraint, format!("MOTT conditions at {label}"))?;
@@ -559,7 +566,8 @@ impl Ctx<'_> {
                             self.bodies.clone(),
                             &pairs,
                             elastic_on,
-                        );
+                        )
+                        .with_convexification(self.convexify);
                         (Arc::new(ev), "MOTT offset")
                     };
                 if !slacks.is_empty() {

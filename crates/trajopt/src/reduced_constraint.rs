@@ -17,7 +17,7 @@
 //! outer program has only the configurations (and slacks) as unknowns.
 
 use crate::bodies::CollisionBody;
-use crate::mott_constraint::{KnotMott, MottForm};
+use crate::mott_constraint::{KnotMott, MottForm, negative_part};
 use mott_geometry::{MottSolution, MottSolver};
 use mott_kinematics::Model;
 use mott_program::{EvalError, Evaluator};
@@ -59,6 +59,9 @@ pub struct KnotMottReduced {
     /// `q x q` block, the slot in `hess_pattern`.
     hess_slots: Vec<Vec<(usize, usize, usize)>>,
     solver: MottSolver,
+    /// It offers a Hessian convexification
+    /// ([`KnotMottReduced::with_convexification`]).
+    convexify: bool,
     cache: Mutex<Cache>,
 }
 
@@ -116,6 +119,7 @@ impl KnotMottReduced {
             hess_pattern,
             hess_slots,
             solver: MottSolver::default(),
+            convexify: false,
             cache: Mutex::new(Cache {
                 q: vec![f64::NAN; nq],
                 fresh: false,
@@ -123,6 +127,15 @@ impl KnotMottReduced {
                 first: (0..pairs.len()).map(|_| None).collect(),
             }),
         }
+    }
+
+    /// With `on`, the evaluator offers a Hessian convexification
+    /// ([`Evaluator::hessian_convexification`]): per pair, the term that
+    /// makes `lambda_p` times the Hessian of `phi_p(q)` positive
+    /// semidefinite.
+    pub fn with_convexification(mut self, on: bool) -> Self {
+        self.convexify = on;
+        self
     }
 
     /// Solves every pair's MOTT conditions at `q` (warm-started), unless
@@ -266,6 +279,36 @@ impl Evaluator for KnotMottReduced {
     }
 
     fn hessian(&self, x: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.hessian_values(x, lambda, values, false)
+    }
+
+    fn has_hessian_convexification(&self) -> bool {
+        self.convexify
+    }
+
+    /// Per pair, the term that makes `lambda_p` times the Hessian of
+    /// `phi_p(q)` positive semidefinite: `V diag(max(-d, 0)) V^T` for
+    /// that Hessian `V diag(d) V^T`.
+    fn hessian_convexification(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.hessian_values(x, lambda, values, true)
+    }
+}
+
+impl KnotMottReduced {
+    /// The Hessian of `lambda . phi(q)`; with `convexify`, the terms that
+    /// make each pair's block positive semidefinite instead.
+    fn hessian_values(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+        convexify: bool,
+    ) -> Result<(), EvalError> {
         let q = &x[..self.nq];
         let zs = self.solve(q)?;
         values.fill(0.0);
@@ -298,6 +341,7 @@ impl Evaluator for KnotMottReduced {
                 }
                 zmat.rows_mut(nqc, 12).copy_from(&fo.dz);
                 let red = zmat.transpose() * h * &zmat;
+                let red = if convexify { negative_part(&red) } else { red };
                 let pos = |v: usize| fo.vars.binary_search(&v).expect("pair variable");
                 for &(r, c, slot) in &self.hess_slots[p] {
                     values[slot] += red[(pos(r), pos(c))];

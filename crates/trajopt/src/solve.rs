@@ -458,6 +458,15 @@ pub struct SolveOptions {
     /// curvature stage if it had none by default (default `true`; see the
     /// module docs). The name is that of its first use.
     pub retry_without_continuation: bool,
+    /// The MOTT evaluators (`mott` and `mott-bilevel`, interior-point
+    /// backend) offer the backend their Hessian convexification: on an
+    /// iteration whose exact Hessian has the wrong inertia, the negative
+    /// curvature of each pair's reduced Hessian is removed instead of
+    /// regularizing every direction by `delta_w`
+    /// ([`mott_program::Evaluator::hessian_convexification`],
+    /// [`SolveOptions::convexification`]). Default `false`: measured in
+    /// docs/trajectory.md, "Convexified Hessians".
+    pub convexify: bool,
 }
 
 impl Default for SolveOptions {
@@ -501,6 +510,7 @@ impl Default for SolveOptions {
             ],
             parallel_evaluation: true,
             retry_without_continuation: true,
+            convexify: false,
         }
     }
 }
@@ -514,6 +524,16 @@ impl SolveOptions {
         self.method == Method::Mott
             && self.backend == Backend::InteriorPoint
             && self.interior_point.solve_auxiliary
+    }
+
+    /// True when the program's MOTT evaluators offer their Hessian
+    /// convexification ([`SolveOptions::convexify`], with `mott` or
+    /// `mott-bilevel` and the interior-point backend, which uses it when
+    /// its [`InteriorPointSettings::convexify`] is on).
+    pub fn convexification(&self) -> bool {
+        self.convexify
+            && self.backend == Backend::InteriorPoint
+            && matches!(self.method, Method::Mott | Method::MottBilevel)
     }
 
     /// Checks every option; the error names the bad one.
@@ -875,6 +895,7 @@ fn attempt(
                 subknots: &[],
                 parallel_evaluation: options.parallel_evaluation,
                 auxiliary: options.auxiliary_unknowns(),
+                convexify: options.convexification(),
                 active: active.as_deref(),
             },
         )?;
@@ -912,6 +933,7 @@ fn attempt(
                 subknots,
                 parallel_evaluation: options.parallel_evaluation,
                 auxiliary: options.auxiliary_unknowns(),
+                convexify: options.convexification(),
                 active: active.as_deref(),
             },
         )

@@ -1,6 +1,8 @@
 //! The knot evaluators' derivatives against finite differences, and their
 //! declared sparsity against dense evaluation: free bodies, a revolute chain
-//! with offsets and a mimic joint, a static body; both MOTT forms.
+//! with offsets and a mimic joint, a static body; both MOTT forms. And the
+//! evaluators' Hessian convexification against an independent dense
+//! computation of the reduced Hessians.
 
 use mott_geometry::{Polytope, SmoothPolytope, Smoothing};
 use mott_kinematics::{Collision, JointSpec, Limits, Model, ModelBuilder, Transform};
@@ -474,4 +476,153 @@ fn auxiliary_unknowns_solve_and_adjoint() {
     assert!(between.solve_auxiliary(&mut xb).unwrap());
     assert!(residual(&between, &xb) < 1e-10);
     check_adjoint(&between, &xb);
+}
+
+/// The lower-triangle values `v` of `ev`'s Hessian pattern as a dense
+/// symmetric matrix.
+fn dense_symmetric(ev: &dyn Evaluator, v: &[f64]) -> nalgebra::DMatrix<f64> {
+    let n = ev.num_inputs();
+    let mut h = nalgebra::DMatrix::zeros(n, n);
+    for (&(r, c), &x) in ev.hessian_sparsity().unwrap().iter().zip(v) {
+        h[(r, c)] += x;
+        if r != c {
+            h[(c, r)] += x;
+        }
+    }
+    h
+}
+
+/// `V diag(min(d, 0)) V^T`: the negative part of a symmetric matrix.
+fn negative_of(r: &nalgebra::DMatrix<f64>) -> nalgebra::DMatrix<f64> {
+    let e = r.clone().symmetric_eigen();
+    let d = e.eigenvalues.map(|v| v.min(0.0));
+    &e.eigenvectors * nalgebra::DMatrix::from_diagonal(&d) * e.eigenvectors.transpose()
+}
+
+/// The Hessian convexification of the full-rank MOTT evaluator: with the
+/// unknowns on the MOTT conditions and the adjoint multipliers of some
+/// weights on `phi`, the term is `-(negative part)` of each pair's reduced
+/// Hessian `R = Z^T H Z` (computed here densely from the evaluator's
+/// Jacobian and Hessian), so that `R + C` is its positive part; the
+/// exact Hessian is unchanged by the wider pattern; the bi-level evaluator's
+/// Hessian at the same configuration is the same `R`, and its
+/// convexification the same term; through the interpolation the term is
+/// `A^T C A`.
+#[test]
+fn hessian_convexification_is_the_negative_part_of_the_reduced_hessian() {
+    use mott_trajopt::KnotMottReduced;
+    use mott_trajopt::interpolated::Interpolated;
+    use nalgebra::DMatrix;
+    let m = Arc::new(model());
+    let bodies = bodies(&m, Smoothing::OneSided, false);
+    let nq = m.num_variables();
+    let q = [0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
+    // One pair at a time: (box, arm) moves both, (box, post) one body.
+    let mut checked_negative = 0;
+    for pair in [(0, 1), (0, 2), (2, 1)] {
+        for weight in [1.5, -0.8] {
+            let plain = KnotMott::new(m.clone(), bodies.clone(), &[pair], MottForm::Full)
+                .with_auxiliary(true);
+            let ev = KnotMott::new(m.clone(), bodies.clone(), &[pair], MottForm::Full)
+                .with_auxiliary(true)
+                .with_convexification(true);
+            assert!(!plain.has_hessian_convexification());
+            assert!(ev.has_hessian_convexification());
+            let mut x: Vec<f64> = q.to_vec();
+            x.extend([
+                0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 1.0, 0.0, 0.0, 0.1, 1.0, 1.0,
+            ]);
+            ev.solve_auxiliary(&mut x).unwrap();
+            // The adjoint multipliers of `weight * phi`.
+            let mut r = vec![0.0; 12];
+            r[MottForm::PHI] = weight;
+            let mut lambda = vec![0.0; 12];
+            assert!(ev.auxiliary_multipliers(&x, &r, &mut lambda).unwrap());
+
+            let mut hv = vec![0.0; ev.hessian_sparsity().unwrap().len()];
+            ev.hessian(&x, &lambda, &mut hv).unwrap();
+            let mut cv = vec![0.0; hv.len()];
+            ev.hessian_convexification(&x, &lambda, &mut cv).unwrap();
+            let mut pv = vec![0.0; plain.hessian_sparsity().unwrap().len()];
+            plain.hessian(&x, &lambda, &mut pv).unwrap();
+            let (h, c) = (dense_symmetric(&ev, &hv), dense_symmetric(&ev, &cv));
+            assert!(
+                (&h - dense_symmetric(&plain, &pv)).amax() < 1e-14,
+                "the wider pattern changed the exact Hessian"
+            );
+            // Z = [I; -J_z^-1 J_q] over (q, z), from the dense Jacobian.
+            let mut jv = vec![0.0; ev.jacobian_sparsity().len()];
+            ev.jacobian(&x, &mut jv).unwrap();
+            let mut jac = DMatrix::zeros(12, ev.num_inputs());
+            for (&(row, col), &v) in ev.jacobian_sparsity().iter().zip(&jv) {
+                jac[(row, col)] = v;
+            }
+            let jz = jac.columns(nq, 12).clone_owned();
+            let dz = -jz.lu().solve(&jac.columns(0, nq).clone_owned()).unwrap();
+            let mut z = DMatrix::zeros(nq + 12, nq);
+            z.view_mut((0, 0), (nq, nq)).fill_with_identity();
+            z.view_mut((nq, 0), (12, nq)).copy_from(&dz);
+            let red = z.transpose() * &h * &z;
+            let want = -negative_of(&red);
+            let scale = 1.0 + red.amax();
+            let what = format!("pair {pair:?}, weight {weight}");
+            assert!(
+                (c.view((0, 0), (nq, nq)) - &want).amax() < 1e-9 * scale,
+                "{what}: the term is not the negative part of R"
+            );
+            assert!(
+                c.columns(nq, 12).amax() == 0.0,
+                "{what}: a term outside q-q"
+            );
+            let fixed = &red + c.view((0, 0), (nq, nq));
+            let min = fixed.clone().symmetric_eigen().eigenvalues.min();
+            assert!(min > -1e-9 * scale, "{what}: R + C has eigenvalue {min}");
+            if red.clone().symmetric_eigen().eigenvalues.min() < -1e-6 * scale {
+                checked_negative += 1;
+            }
+
+            // The bi-level evaluator: its Hessian of `weight * phi(q)` is
+            // R, and its convexification the same term.
+            let bi = KnotMottReduced::new(m.clone(), bodies.clone(), &[pair], false)
+                .with_convexification(true);
+            let mut bv = vec![0.0; bi.hessian_sparsity().unwrap().len()];
+            bi.hessian(&q, &[weight], &mut bv).unwrap();
+            let bh = dense_symmetric(&bi, &bv);
+            assert!(
+                (&bh - &red).amax() < 1e-7 * scale,
+                "{what}: bi-level Hessian {bh} against R {red}"
+            );
+            let mut bc = vec![0.0; bv.len()];
+            bi.hessian_convexification(&q, &[weight], &mut bc).unwrap();
+            assert!(
+                (dense_symmetric(&bi, &bc) - &want).amax() < 1e-7 * scale,
+                "{what}: bi-level convexification"
+            );
+
+            // Between two knots: A^T C A with A = [(1 - s) I, s I] on q.
+            let s = 0.3;
+            let inner: Arc<dyn Evaluator> = Arc::new(ev);
+            let between = Interpolated::new(inner, nq, s);
+            assert!(between.has_hessian_convexification());
+            let mut xb: Vec<f64> = q.iter().chain(q.iter()).copied().collect();
+            xb.extend_from_slice(&x[nq..]);
+            let mut ib = vec![0.0; between.hessian_sparsity().unwrap().len()];
+            between
+                .hessian_convexification(&xb, &lambda, &mut ib)
+                .unwrap();
+            let mut a = DMatrix::zeros(nq, 2 * nq);
+            a.view_mut((0, 0), (nq, nq)).fill_diagonal(1.0 - s);
+            a.view_mut((0, nq), (nq, nq)).fill_diagonal(s);
+            let mapped = a.transpose() * c.view((0, 0), (nq, nq)) * &a;
+            let got = dense_symmetric(&between, &ib);
+            assert!(
+                (got.view((0, 0), (2 * nq, 2 * nq)) - mapped).amax() < 1e-12 * scale,
+                "{what}: interpolated convexification"
+            );
+        }
+    }
+    assert!(
+        checked_negative >= 3,
+        "only {checked_negative} indefinite cases"
+    );
 }

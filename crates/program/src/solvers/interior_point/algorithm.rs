@@ -173,6 +173,13 @@ pub(super) struct Ipm<'a, 'p> {
     kkt: Kkt,
     delta_w: f64,
     delta_w_last: f64,
+    /// The constraints' convexification of `hess`
+    /// ([`Ipm::factorize_with_correction`]).
+    hess_convexification: Vec<f64>,
+    /// The last iteration's factorization needed the convexified Hessian:
+    /// the next one starts from it, until a full step is accepted or the
+    /// barrier parameter changes ([`Ipm::factorize_with_correction`]).
+    convexify_next: bool,
     delta_c: f64,
     mu: f64,
     tau: f64,
@@ -326,6 +333,8 @@ impl<'a, 'p> Ipm<'a, 'p> {
             kkt,
             delta_w: 0.0,
             delta_w_last: 0.0,
+            hess_convexification: Vec::new(),
+            convexify_next: false,
             delta_c: 0.0,
             mu: set.mu_init,
             tau: TAU_MIN.max(1.0 - set.mu_init),
@@ -827,6 +836,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             self.mu = new;
             self.tau = TAU_MIN.max(1.0 - self.mu);
             self.filter.clear();
+            self.convexify_next = false;
             if self.set.mu_strategy == MuStrategy::Adaptive
                 && e_mu <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
                 && e0 <= ADAPTIVE_KKT_RED * self.fixed_mode_ref
@@ -978,13 +988,33 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// factorization on the unperturbed matrix. A first trial with the
     /// right inertia is kept (no refactorization), and the last successful
     /// `delta_w` is remembered.
+    ///
+    /// A program whose constraints offer a Hessian convexification
+    /// ([`crate::Evaluator::hessian_convexification`];
+    /// [`crate::InteriorPointSettings::convexify`]) is treated differently
+    /// outside the restoration phase: the first trial is the exact Hessian
+    /// with `delta_w = 0`; when its inertia is wrong, the constraints'
+    /// convexification terms are added to it (the negative curvature of
+    /// each constraint's reduced Hessian removed where it is, instead of
+    /// shifting every direction by `delta_w`), and only if that inertia is
+    /// wrong too does `delta_w` grow, from the remembered one. After an
+    /// iteration that needed the convexification, the next one starts from
+    /// it (one factorization instead of two), until a step of length 1 is
+    /// accepted or the barrier parameter changes: then the exact Hessian
+    /// is tried first again.
     fn factorize_with_correction(&mut self, resto: bool) -> Result<(), ()> {
-        self.delta_w = if self.delta_w_last > 0.0 {
+        let mut convexify = !resto && self.set.convexify && self.nlp.asm.convexifiable;
+        self.delta_w = if self.delta_w_last > 0.0 && !convexify {
             DW_MIN.max(KW_MINUS * self.delta_w_last)
         } else {
             0.0
         };
         self.delta_c = 0.0;
+        let mut used = false;
+        if convexify && self.convexify_next && self.convexify_hessian() {
+            convexify = false;
+            used = true;
+        }
         loop {
             self.assemble(resto);
             let inertia = self.kkt.factorize();
@@ -1001,12 +1031,35 @@ impl<'a, 'p> Ipm<'a, 'p> {
             if right && self.delta_w > 0.0 {
                 break;
             }
+            if std::mem::take(&mut convexify) && self.convexify_hessian() {
+                used = true;
+                continue;
+            }
             self.increase_delta_w()?;
+        }
+        if !resto {
+            self.convexify_next = used;
         }
         if self.delta_w > 0.0 {
             self.delta_w_last = self.delta_w;
         }
         Ok(())
+    }
+
+    /// Adds the constraints' convexification to `hess`; false (and `hess`
+    /// as it was) when its evaluation failed.
+    fn convexify_hessian(&mut self) -> bool {
+        let mut c = std::mem::take(&mut self.hess_convexification);
+        c.resize(self.hess.len(), 0.0);
+        let ok = self.nlp.convexification(&self.w[..self.n], &self.y, &mut c);
+        if ok {
+            self.hess.iter_mut().zip(&c).for_each(|(h, &d)| *h += d);
+            if self.set.print_level >= 3 {
+                println!("    inertia correction: convexified Hessian");
+            }
+        }
+        self.hess_convexification = c;
+        ok
     }
 
     fn increase_delta_w(&mut self) -> Result<(), ()> {
@@ -1449,6 +1502,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
         self.safeguard_z(false);
         self.last_alpha = alpha;
+        if alpha >= 1.0 {
+            self.convexify_next = false;
+        }
         let x = &self.w[..self.n];
         if !self.nlp.grad(x, &mut self.grad) || !self.nlp.jac(x, &mut self.jac) {
             return Err(self.stop_for_failure());

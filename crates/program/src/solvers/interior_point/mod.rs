@@ -29,6 +29,19 @@
 //!   right, which saves a factorization per iteration on problems whose
 //!   Hessian stays indefinite; a numerically singular matrix gets
 //!   `dc = 1e-8 mu^(1/4)`.
+//! - **Convexified Hessians** (`convexify`, on by default; it acts only on
+//!   programs with a constraint that offers
+//!   [`crate::Evaluator::hessian_convexification`]). `dw I` shifts every
+//!   direction by the most negative curvature anywhere. A constraint that
+//!   knows where its negative curvature is (for `F(q, z) = 0` with
+//!   auxiliary unknowns: the reduced Hessian `R = Z^T W Z`,
+//!   `Z = [I; -J_z^-1 J_q]`, of each of its blocks) can give a positive
+//!   semidefinite term `C` that cancels it there alone. On an iteration
+//!   whose exact Hessian has the wrong inertia, the terms are added before
+//!   any `dw` (which is then only tried when the inertia is still wrong);
+//!   after such an iteration the next one starts from the convexified
+//!   Hessian, until a full step is accepted or `mu` changes. The first
+//!   trial of an iteration is then always `dw = 0`.
 //! - **Filter line search.** Steps keep a fraction `tau = max(0.99, 1 -
 //!   mu)` to the bounds; a trial point is accepted if the filter of
 //!   `(constraint violation, barrier function)` pairs does not dominate it
@@ -169,6 +182,12 @@ pub struct InteriorPointSettings {
     /// [`crate::Evaluator::solve_auxiliary`]). Without constraints that
     /// have auxiliary unknowns it changes nothing.
     pub solve_auxiliary: bool,
+    /// On an iteration whose KKT matrix has the wrong inertia, add the
+    /// constraints' Hessian convexifications
+    /// ([`crate::Evaluator::hessian_convexification`]) before regularizing
+    /// the whole Hessian by `delta_w I` (`convexify`, "yes"/"no"; module
+    /// docs). Without constraints that offer one it changes nothing.
+    pub convexify: bool,
 }
 
 impl Default for InteriorPointSettings {
@@ -191,6 +210,7 @@ impl Default for InteriorPointSettings {
             nlp_scaling_max_gradient: 100.0,
             print_level: 0,
             solve_auxiliary: true,
+            convexify: true,
         }
     }
 }
@@ -267,6 +287,11 @@ impl InteriorPointSettings {
                 format!("expects a non-negative integer, got {value}"),
             )),
         };
+        let yes_no = || match value {
+            OptionValue::Str(s) if s == "yes" => Ok(true),
+            OptionValue::Str(s) if s == "no" => Ok(false),
+            _ => Err(bad(name, format!("must be \"yes\" or \"no\", got {value}"))),
+        };
         match name {
             "tol" => self.tol = num()?,
             "acceptable_tol" => self.acceptable_tol = num()?,
@@ -286,13 +311,8 @@ impl InteriorPointSettings {
                 self.print_level = u8::try_from(int()?)
                     .map_err(|_| bad(name, format!("must be 0..=3, got {value}")))?
             }
-            "solve_auxiliary" => {
-                self.solve_auxiliary = match value {
-                    OptionValue::Str(s) if s == "yes" => true,
-                    OptionValue::Str(s) if s == "no" => false,
-                    _ => return Err(bad(name, format!("must be \"yes\" or \"no\", got {value}"))),
-                }
-            }
+            "solve_auxiliary" => self.solve_auxiliary = yes_no()?,
+            "convexify" => self.convexify = yes_no()?,
             "mu_strategy" => {
                 self.mu_strategy = match value {
                     OptionValue::Str(s) if s == "monotone" => MuStrategy::Monotone,

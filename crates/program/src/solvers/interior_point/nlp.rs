@@ -121,12 +121,25 @@ impl<'a, 'p> Nlp<'a, 'p> {
 
     /// Hessian of `obj_factor * f_scaled + y^T g_scaled`.
     pub fn hess(&mut self, x: &[f64], obj_factor: f64, y: &[f64], out: &mut [f64]) -> bool {
-        for ((l, &yk), &s) in self.lambda.iter_mut().zip(y).zip(&self.row_scale) {
-            *l = yk * s;
-        }
+        self.scale_multipliers(y);
         let r = self
             .asm
             .hessian_values(x, obj_factor * self.obj_scale, &self.lambda, out);
         self.check(r)
+    }
+
+    /// The constraints' convexification of the Hessian of `y^T g_scaled`
+    /// ([`Assembly::convexification_values`]).
+    pub fn convexification(&mut self, x: &[f64], y: &[f64], out: &mut [f64]) -> bool {
+        self.scale_multipliers(y);
+        let r = self.asm.convexification_values(x, &self.lambda, out);
+        self.check(r)
+    }
+
+    /// The evaluators see unscaled rows: their multipliers are `s y`.
+    fn scale_multipliers(&mut self, y: &[f64]) {
+        for ((l, &yk), &s) in self.lambda.iter_mut().zip(y).zip(&self.row_scale) {
+            *l = yk * s;
+        }
     }
 }
