@@ -397,7 +397,7 @@ fn two_thread_split(prog: &MathematicalProgram, slots: &[ConstraintSlot]) -> Opt
 /// Sorted, deduplicated pattern and the slot of each requested entry.
 fn merge_pattern(entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>) {
     let mut unique = entries.to_vec();
-    unique.sort_unstable();
+    crate::sparse::sort_pairs(&mut unique);
     unique.dedup();
     let slots = entries
         .iter()

@@ -119,3 +119,51 @@ impl SparseMatrix {
         m.entries
     }
 }
+
+/// Sorts index pairs lexicographically, as `sort_unstable` does: a
+/// counting sort by the first index, then each bucket (a few entries: the
+/// rows of one column of a sparse pattern) by the second. `O(len + max)`
+/// plus the short sorts, against `O(len log len)` comparisons.
+pub(crate) fn sort_pairs(entries: &mut Vec<(usize, usize)>) {
+    let n = entries.iter().map(|e| e.0 + 1).max().unwrap_or(0);
+    let mut start = vec![0usize; n + 1];
+    for &(c, _) in entries.iter() {
+        start[c + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut next = start.clone();
+    let mut sorted = vec![(0, 0); entries.len()];
+    for &e in entries.iter() {
+        sorted[next[e.0]] = e;
+        next[e.0] += 1;
+    }
+    for k in 0..n {
+        sorted[start[k]..start[k + 1]].sort_unstable_by_key(|e| e.1);
+    }
+    *entries = sorted;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counting sort orders pairs as a comparison sort does, with
+    /// duplicates, empty columns and an empty list.
+    #[test]
+    fn sort_pairs_is_the_lexicographic_order() {
+        let mut state = 12345u64;
+        let mut rnd = |m: usize| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            ((state >> 33) as usize) % m
+        };
+        for (n, len) in [(1, 0), (1, 5), (7, 40), (50, 300), (300, 50)] {
+            let mut v: Vec<(usize, usize)> = (0..len).map(|_| (rnd(n), rnd(n))).collect();
+            let mut want = v.clone();
+            want.sort_unstable();
+            sort_pairs(&mut v);
+            assert_eq!(v, want, "n = {n}, {len} entries");
+        }
+    }
+}

@@ -87,7 +87,7 @@ impl Ldl {
         let mut all: Vec<(usize, usize)> = Vec::with_capacity(entries.len() + n);
         all.extend(entries.iter().map(|&(r, c)| (c, r)));
         all.extend((0..n).map(|i| (i, i)));
-        all.sort_unstable();
+        crate::sparse::sort_pairs(&mut all);
         all.dedup();
         let perm = amd_order(n, &all);
         let mut iperm = vec![0; n];
@@ -102,7 +102,7 @@ impl Ldl {
                 (pr.max(pc), pr.min(pc))
             })
             .collect();
-        upper.sort_unstable();
+        crate::sparse::sort_pairs(&mut upper);
         let mut ap = vec![0; n + 1];
         for &(col, _) in &upper {
             ap[col + 1] += 1;
