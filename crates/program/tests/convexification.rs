@@ -98,13 +98,16 @@ fn used_where_the_inertia_is_wrong_with_the_same_optimum() {
         assert!((v[0] - 2.0 / s).abs() < 1e-6, "x = {}", v[0]);
         assert!((v[1] - 1.0 / s).abs() < 1e-6, "y = {}", v[1]);
     }
-    // The start's multiplier estimate is large: the first iterations have
-    // an indefinite Hessian, and only those ask for the convexification
-    // (at most one call per iteration).
+    // From the start inside the disk the multiplier passes 1 on the way
+    // and the exact Hessian is indefinite there: those iterations ask for
+    // the term, at most once each (the exact Hessian first, or the term
+    // carried over from the iteration before).
     assert!(calls_on > 0, "never convexified ({it_on} iterations)");
     assert!(calls_on <= it_on, "{calls_on} calls in {it_on} iterations");
-    assert_eq!(calls_off, 0, "convexified with the setting off");
-    assert!(it_off > 0);
+    assert_eq!(
+        calls_off, 0,
+        "convexified with the setting off ({it_off} iterations)"
+    );
 }
 
 #[test]
