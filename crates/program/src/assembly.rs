@@ -998,6 +998,8 @@ impl<'p> Assembly<'p> {
     /// ([`crate::Evaluator::hessian_convexification`]) at `x` with
     /// multipliers `lambda`, in the order of `hess_rows`, `hess_cols`: a
     /// positive semidefinite term to add to [`Assembly::hessian_values`].
+    /// It counts as a Hessian evaluation in [`Assembly::stats`] (and may be
+    /// split between two threads like one).
     pub fn convexification_values(
         &mut self,
         x: &[f64],
