@@ -396,13 +396,14 @@ fn two_thread_split(prog: &MathematicalProgram, slots: &[ConstraintSlot]) -> Opt
 
 /// Sorted, deduplicated pattern and the slot of each requested entry.
 fn merge_pattern(entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>) {
-    let mut unique = entries.to_vec();
-    crate::sparse::sort_pairs(&mut unique);
-    unique.dedup();
-    let slots = entries
-        .iter()
-        .map(|e| unique.binary_search(e).expect("entry is in the pattern"))
-        .collect();
+    let mut unique: Vec<(usize, usize)> = Vec::with_capacity(entries.len());
+    let mut slots = vec![0; entries.len()];
+    for i in crate::sparse::sorted_order(entries) {
+        if unique.last() != Some(&entries[i]) {
+            unique.push(entries[i]);
+        }
+        slots[i] = unique.len() - 1;
+    }
     (unique, slots)
 }
 

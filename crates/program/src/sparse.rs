@@ -145,11 +145,34 @@ pub(crate) fn sort_pairs(entries: &mut Vec<(usize, usize)>) {
     *entries = sorted;
 }
 
+/// The indices of `entries` in their lexicographic order (ties in index
+/// order), by the same counting sort as [`sort_pairs`].
+pub(crate) fn sorted_order(entries: &[(usize, usize)]) -> Vec<usize> {
+    let n = entries.iter().map(|e| e.0 + 1).max().unwrap_or(0);
+    let mut start = vec![0usize; n + 1];
+    for &(c, _) in entries {
+        start[c + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut next = start.clone();
+    let mut order = vec![0; entries.len()];
+    for (i, e) in entries.iter().enumerate() {
+        order[next[e.0]] = i;
+        next[e.0] += 1;
+    }
+    for k in 0..n {
+        order[start[k]..start[k + 1]].sort_by_key(|&i| entries[i].1);
+    }
+    order
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The counting sort orders pairs as a comparison sort does, with
+    /// The counting sorts order pairs as a comparison sort does, with
     /// duplicates, empty columns and an empty list.
     #[test]
     fn sort_pairs_is_the_lexicographic_order() {
@@ -162,6 +185,13 @@ mod tests {
             let mut v: Vec<(usize, usize)> = (0..len).map(|_| (rnd(n), rnd(n))).collect();
             let mut want = v.clone();
             want.sort_unstable();
+            let order = sorted_order(&v);
+            let by_order: Vec<(usize, usize)> = order.iter().map(|&i| v[i]).collect();
+            assert_eq!(by_order, want, "order: n = {n}, {len} entries");
+            assert!(
+                order.windows(2).all(|w| v[w[0]] != v[w[1]] || w[0] < w[1]),
+                "ties in index order"
+            );
             sort_pairs(&mut v);
             assert_eq!(v, want, "n = {n}, {len} entries");
         }
