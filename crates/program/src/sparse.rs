@@ -120,33 +120,11 @@ impl SparseMatrix {
     }
 }
 
-/// Sorts index pairs lexicographically, as `sort_unstable` does: a
-/// counting sort by the first index, then each bucket (a few entries: the
-/// rows of one column of a sparse pattern) by the second. `O(len + max)`
-/// plus the short sorts, against `O(len log len)` comparisons.
-pub(crate) fn sort_pairs(entries: &mut Vec<(usize, usize)>) {
-    let n = entries.iter().map(|e| e.0 + 1).max().unwrap_or(0);
-    let mut start = vec![0usize; n + 1];
-    for &(c, _) in entries.iter() {
-        start[c + 1] += 1;
-    }
-    for k in 0..n {
-        start[k + 1] += start[k];
-    }
-    let mut next = start.clone();
-    let mut sorted = vec![(0, 0); entries.len()];
-    for &e in entries.iter() {
-        sorted[next[e.0]] = e;
-        next[e.0] += 1;
-    }
-    for k in 0..n {
-        sorted[start[k]..start[k + 1]].sort_unstable_by_key(|e| e.1);
-    }
-    *entries = sorted;
-}
-
 /// The indices of `entries` in their lexicographic order (ties in index
-/// order), by the same counting sort as [`sort_pairs`].
+/// order): a counting sort by the first index, then each bucket (a few
+/// entries: the rows of one column of a sparse pattern) by the second.
+/// `O(len + max)` plus the short sorts, against `O(len log len)`
+/// comparisons.
 pub(crate) fn sorted_order(entries: &[(usize, usize)]) -> Vec<usize> {
     let n = entries.iter().map(|e| e.0 + 1).max().unwrap_or(0);
     let mut start = vec![0usize; n + 1];
@@ -166,6 +144,12 @@ pub(crate) fn sorted_order(entries: &[(usize, usize)]) -> Vec<usize> {
         order[start[k]..start[k + 1]].sort_by_key(|&i| entries[i].1);
     }
     order
+}
+
+/// Sorts index pairs lexicographically, as `sort_unstable` does, by
+/// [`sorted_order`].
+pub(crate) fn sort_pairs(entries: &mut Vec<(usize, usize)>) {
+    *entries = sorted_order(entries).iter().map(|&i| entries[i]).collect();
 }
 
 #[cfg(test)]
