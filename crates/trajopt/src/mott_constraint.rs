@@ -754,14 +754,13 @@ impl Evaluator for KnotMott {
             let o = self.unknowns_offset(p);
             let zp = &x[o..o + nz];
             let n = layout.q.len() + nz;
-            if saved && s.saved.valid[p] {
-                s.block_hess
-                    .view_mut((0, 0), (n, n))
-                    .copy_from(&s.saved.blocks[p]);
+            let block = if saved && s.saved.valid[p] {
+                s.saved.blocks[p].clone()
             } else {
                 self.fill_hessian_block(s, p, zp, l)?;
-            }
-            if let Some(c) = self.reduced_correction(s, p, zp)? {
+                s.block_hess.view((0, 0), (n, n)).clone_owned()
+            };
+            if let Some(c) = self.reduced_correction(s, p, zp, block)? {
                 let nqc = layout.q.len();
                 let lower = (0..nqc).flat_map(|r| (0..=r).map(move |c| (r, c)));
                 for ((r, col), &slot) in lower.zip(&layout.qq_slots) {
@@ -776,8 +775,8 @@ impl Evaluator for KnotMott {
 impl KnotMott {
     /// The positive semidefinite `q`-`q` term `C` that makes pair `p`'s
     /// reduced Hessian `R = Z^T H Z` positive semidefinite
-    /// ([`negative_part`]), with `H` the pair's block of `l . F_p` in
-    /// `s.block_hess` (lower triangle), `Z = [I; dz/dq]` and
+    /// ([`negative_part`]), with `h` the pair's block of `l . F_p` (its
+    /// lower triangle is read), `Z = [I; dz/dq]` and
     /// `dz/dq = -J_z^-1 J_q` at its unknowns `zp`. `R` is the Hessian over
     /// `q` of `l . F_p` along the solutions `z(q)` of `F_p = 0` (with the
     /// adjoint multipliers: `lambda_phi` times the Hessian of `phi(q)`).
@@ -787,12 +786,9 @@ impl KnotMott {
         s: &mut Scratch,
         p: usize,
         zp: &[f64],
+        mut h: DMatrix<f64>,
     ) -> Result<Option<DMatrix<f64>>, EvalError> {
         let nqc = self.pairs[p].q.len();
-        let n = nqc + 12;
-        // A symmetric copy of the block (the Jacobian goes into the same
-        // scratch).
-        let mut h = s.block_hess.view((0, 0), (n, n)).clone_owned();
         h.fill_upper_triangle_with_lower_triangle();
         self.fill_jacobian_block(s, p, zp)?;
         let jz = SMatrix::<f64, 12, 12>::from_fn(|r, c| s.block_jac[(r, nqc + c)]);
