@@ -131,16 +131,23 @@ fn dual_arm_is_solved_safely_with_the_default_active_set() {
     assert!(o.report.outer_sets);
     assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
     // Some interior pair-knots never had a constraint (their offset is
-    // not reported), and every other one has its offset.
-    let at_start: Vec<Vec<f64>> = scene
-        .straight_line()
-        .iter()
-        .map(|q| scene.exact_clearances(q).unwrap())
-        .collect();
+    // not reported), and every other one has its offset: those near on
+    // the straight line, at its timing or at the fastest one, and those
+    // the repair added.
+    let clearances = |line: Vec<Vec<f64>>| -> Vec<Vec<f64>> {
+        line.iter()
+            .map(|q| scene.exact_clearances(q).unwrap())
+            .collect()
+    };
+    let at_start = clearances(scene.straight_line());
+    let at_fastest = clearances(scene.fastest_straight_line());
     let mut left_out = 0;
+    let mut only_fastest = 0;
     for (p, pair) in o.report.pairs.iter().enumerate() {
         for (t, c) in at_start.iter().enumerate().take(scene.knots - 1).skip(1) {
-            let near_at_start = c[p] < ActiveSet::AUTO_DISTANCE;
+            let near_fastest = at_fastest[t][p] < ActiveSet::AUTO_DISTANCE;
+            let near_at_start = c[p] < ActiveSet::AUTO_DISTANCE || near_fastest;
+            only_fastest += usize::from(near_fastest && c[p] >= ActiveSet::AUTO_DISTANCE);
             let added = o
                 .subknots
                 .iter()
@@ -155,6 +162,7 @@ fn dual_arm_is_solved_safely_with_the_default_active_set() {
         }
     }
     assert!(left_out > 100, "{left_out} pair-knots left out");
+    assert!(only_fastest > 0, "the fastest timing adds no pair-knot");
 }
 
 /// With the active set, an elastic first solve that drives left-out pairs
@@ -168,10 +176,14 @@ fn an_active_set_that_missed_overlaps_restarts_the_first_solve() {
     let scene = mott::bundled::scene_loader()
         .load_str(text, "dual_arm_variant_19.json", None)
         .unwrap();
-    let options = SolveOptions {
+    // The active set from the straight line's knots only, the one that
+    // misses here (with the fastest timing too, the first solve takes
+    // another path: 196 iterations in 7 solves, measured 2026-12-16).
+    let mut options = SolveOptions {
         sets: Sets::Inner,
         ..SolveOptions::default()
     };
+    options.safe_settings.active_fastest_timing = false;
     let o = run(&scene, &options);
     check_safe(&o, &scene);
     assert_eq!(o.report.active_distance, Some(0.1));

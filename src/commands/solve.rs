@@ -5,7 +5,8 @@
 //!                  [--smoothing paper|one-sided] [--safe | --unsafe] [--knots N]
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
 //!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
-//!                  [--active-distance D|all|auto] [--convexify] [--verbose]
+//!                  [--active-distance D|all|auto] [--active-start-only]
+//!                  [--convexify] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -123,12 +124,18 @@ pub struct SolveArgs {
     pub no_auxiliary_solve: bool,
     /// In safe mode, the active set: with a distance D (m), a pair gets a
     /// collision constraint at a knot only where it is closer than D at the
-    /// start, or once a round brings it closer than D; `all`: every pair at
-    /// every knot; `auto` (the default): D = 0.1 on scenes with at least 100
-    /// interior pair-knots (drone, dual_arm), `all` on smaller ones. The
+    /// start or on the straight line at its fastest timing, or once a round
+    /// brings it closer than D; `all`: every pair at every knot; `auto`
+    /// (the default): D = 0.1 on scenes with at least 100 interior
+    /// pair-knots (drone, dual_arm), `all` on smaller ones. The
     /// verification still checks every pair.
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
+    /// With an active set that has a distance, choose it from the start's
+    /// knots only, not also from the straight line at its fastest timing
+    /// (the rule before 2026-12-16).
+    #[arg(long)]
+    pub active_start_only: bool,
     /// With `mott` or `mott-bilevel` and the interior-point backend: on an
     /// iteration whose exact Hessian has the wrong inertia, remove the
     /// negative curvature of each pair's reduced Hessian instead of
@@ -227,6 +234,7 @@ impl SolveArgs {
         options.convexify = self.convexify;
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
         options.safe_settings.active_set = self.active_distance;
+        options.safe_settings.active_fastest_timing = !self.active_start_only;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()

@@ -4,7 +4,8 @@
 //! ```text
 //! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
-//!            [--active-distance D|all|auto] [--sets inner|outer|auto] [--convexify]
+//!            [--active-distance D|all|auto] [--active-start-only]
+//!            [--sets inner|outer|auto] [--convexify]
 //! ```
 //!
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
@@ -82,6 +83,10 @@ pub struct Args {
     /// distance D (m), `all` or `auto` (the default).
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
+    /// The active set from the start's knots only, as `mott solve
+    /// --active-start-only`.
+    #[arg(long)]
+    pub active_start_only: bool,
     /// The smoothed sets, as `mott solve --sets`: `inner`, `outer` or
     /// `auto` (the default).
     #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
@@ -305,6 +310,7 @@ fn run_variant(
         ..SolveOptions::default()
     };
     options.safe_settings.active_set = args.active_distance;
+    options.safe_settings.active_fastest_timing = !args.active_start_only;
     options.sets = args.sets;
     options.convexify = args.convexify;
     match solve(&scene, &options, &mut |_| {}) {
@@ -532,6 +538,7 @@ mod tests {
             save_failures: None,
             sequential: false,
             active_distance: ActiveSet::Auto,
+            active_start_only: false,
             sets: Sets::Auto,
             convexify: false,
         }

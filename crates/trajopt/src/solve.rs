@@ -127,6 +127,17 @@ pub struct SafeSettings {
     /// this is, so the certificate is unchanged; what changes is the size
     /// of the program.
     pub active_set: ActiveSet,
+    /// With an active set that has a distance: a pair is also constrained
+    /// where it comes closer than the distance on the straight line at
+    /// its fastest timing ([`Scene::fastest_straight_line`]), not only at
+    /// the start's knots (on by default; `--active-start-only` turns it
+    /// off). The cost pulls the trajectory towards that timing: on the
+    /// drone scene the elastic first solve meets the pillar, the rock,
+    /// the wall and the wedge about twice as early as on the straight
+    /// line, where the start's active set has no constraint for them, so
+    /// that solve was done again with them (`docs/trajectory.md`, "The
+    /// active set").
+    pub active_fastest_timing: bool,
 }
 
 /// Which pairs the safe mode constrains at which knots
@@ -214,6 +225,7 @@ impl Default for SafeSettings {
             initial_margin: 1e-3,
             max_rounds: 15,
             active_set: ActiveSet::Auto,
+            active_fastest_timing: true,
         }
     }
 }
@@ -1198,7 +1210,9 @@ fn attempt(
 /// build. `None` (every pair everywhere) unless the active set has a
 /// distance `d` on this scene ([`ActiveSet::distance`]): then the pairs
 /// closer than `d` at the start's knots (the initial guess or the straight
-/// line).
+/// line) or, with [`SafeSettings::active_fastest_timing`], at the knots of
+/// the straight line at its fastest timing
+/// ([`Scene::fastest_straight_line`]).
 fn active_pairs(
     scene: &Scene,
     options: &SolveOptions,
@@ -1216,10 +1230,17 @@ fn active_pairs(
         }
     };
     // The scene's exact clearances, per knot; transposed to [pair][knot].
-    let clearance = start
+    let mut clearance = start
         .iter()
         .map(|q| scene.exact_clearances(q))
         .collect::<Result<Vec<_>, _>>()?;
+    if options.safe_settings.active_fastest_timing {
+        for (c, q) in clearance.iter_mut().zip(scene.fastest_straight_line()) {
+            for (c, fast) in c.iter_mut().zip(scene.exact_clearances(&q)?) {
+                *c = c.min(fast);
+            }
+        }
+    }
     Ok(Some(
         (0..scene.pairs.len())
             .map(|p| clearance.iter().map(|c| c[p] < d).collect())

@@ -368,6 +368,50 @@ impl Scene {
             .collect()
     }
 
+    /// The straight line at the fastest timing the velocity limits allow:
+    /// knot `t` at fraction `min(1, t / n)` of the way from `start` to
+    /// `goal`, where `n` is the largest entry of [`Scene::steps_needed`]
+    /// (the goal is reached after `ceil(n)` steps and held). The cost
+    /// `sum_t ||q^t - q_goal||^2` pulls a trajectory towards this timing,
+    /// so the obstacles along the line are met earlier than on
+    /// [`Scene::straight_line`]; the active set looks at both.
+    ///
+    /// ```
+    /// use mott_trajopt::scene::SceneLoader;
+    /// let text = r#"{
+    ///   "format": 1, "name": "slide", "knots": 10, "rho": 3,
+    ///   "limits": {"dlin": 0.25, "dang": 0.2},
+    ///   "bodies": [
+    ///     {"name": "box", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+    ///      "start": [0, 0, 0, 0, 0, 0], "goal": [1, 0, 0, 0, 0, 0]},
+    ///     {"name": "wall", "kind": "static", "shape": {"box": [0.1, 1, 1]},
+    ///      "pose": [0.5, 0, 2, 0, 0, 0]}
+    ///   ],
+    ///   "pairs": [["box", "wall"]]
+    /// }"#;
+    /// let scene = SceneLoader::new().load_str(text, "<string>", None)?;
+    /// let fast = scene.fastest_straight_line();
+    /// // 1 m in x at 0.25 m per step: halfway at knot 2, there at knot 4.
+    /// assert!((fast[2][0] - 0.5).abs() < 1e-12);
+    /// assert_eq!(fast[4], scene.goal);
+    /// assert_eq!(fast[9], scene.goal);
+    /// // the straight line of the initial guess is halfway at knot 4.5
+    /// assert!(scene.straight_line()[4][0] < 0.5);
+    /// # Ok::<(), mott_trajopt::scene::SceneError>(())
+    /// ```
+    pub fn fastest_straight_line(&self) -> Vec<Vec<f64>> {
+        let n = self.steps_needed().into_iter().fold(0.0, f64::max);
+        (0..self.knots)
+            .map(|t| {
+                if t as f64 >= n {
+                    self.goal.clone()
+                } else {
+                    interpolate(&self.start, &self.goal, t as f64 / n)
+                }
+            })
+            .collect()
+    }
+
     /// Per variable, `|goal - start| / step_limit`: the number of steps the
     /// coordinate needs at its velocity limit (fractional). The goal is
     /// reachable when every entry is at most `knots - 1`.
