@@ -199,6 +199,14 @@ fn bad_options_are_errors_that_name_the_option() {
             "invalid option `safe_settings`",
         ),
         (
+            {
+                let mut o = SolveOptions::default();
+                o.safe_settings.hard_round_max_iter = Some(0);
+                o
+            },
+            "invalid option `safe_settings`: hard_round_max_iter must be at least 1",
+        ),
+        (
             SolveOptions {
                 curvature_floor: f64::NAN,
                 ..SolveOptions::default()

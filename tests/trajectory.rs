@@ -438,6 +438,10 @@ fn a_failed_continuation_is_retried_without_it() {
     };
     options.safe_settings.max_rounds = 4;
     options.interior_point.solve_auxiliary = false;
+    // The active set from the start's knots only: with the fastest timing
+    // too (the default since the tenth session) the retry is not
+    // certified in 4 rounds either.
+    options.safe_settings.active_fastest_timing = false;
     let o = run(&scene, &options);
     check_safe(&o, &scene);
     let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
@@ -449,6 +453,48 @@ fn a_failed_continuation_is_retried_without_it() {
     assert_eq!(
         o.report.convergence.len(),
         o.report.iterations + o.report.rounds
+    );
+}
+
+/// The iteration limit of the hard repair rounds applies to them only:
+/// freebody's first solve (elastic, 32 iterations) keeps the solver's
+/// limit; its repair round (hard, 17 iterations by default) stops at a
+/// limit of 5 and is solved again elastic from the first solve's
+/// trajectory.
+#[test]
+fn hard_repair_rounds_have_their_own_iteration_limit() {
+    let scene = load_scene("freebody").unwrap();
+    let per_round = |o: &SolveOutcome| {
+        let rounds = o.report.rounds;
+        (0..rounds)
+            .map(|k| {
+                let log = &o.report.convergence;
+                log.iter().filter(|i| i.round == k).count() - 1
+            })
+            .collect::<Vec<usize>>()
+    };
+    let default = run(&scene, &SolveOptions::default());
+    let mut capped = SolveOptions::default();
+    capped.safe_settings.hard_round_max_iter = Some(5);
+    let low = run(&scene, &capped);
+    let (d, l) = (per_round(&default), per_round(&low));
+    // The first solve is the same; the repair round stops at 5.
+    assert!(d[0] > 5 && d[1] > 5, "{d:?}");
+    assert_eq!(l[0], d[0], "{l:?}");
+    assert_eq!(l[1], 5, "{l:?}");
+    // Then an elastic retry of that round (no limit of its own).
+    assert!(l.len() > 2, "{l:?}");
+    // Without a limit of its own the round runs as by default, also
+    // with the unknowns stepped linearly (where the limit never applies).
+    capped.safe_settings.hard_round_max_iter = None;
+    assert_eq!(per_round(&run(&scene, &capped)), d);
+    let mut linear = SolveOptions::default();
+    linear.interior_point.solve_auxiliary = false;
+    linear.safe_settings.hard_round_max_iter = Some(5);
+    let linear_rounds = per_round(&run(&scene, &linear));
+    assert!(
+        linear_rounds[1..].iter().any(|&k| k > 5),
+        "{linear_rounds:?}"
     );
 }
 

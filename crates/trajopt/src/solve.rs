@@ -138,6 +138,21 @@ pub struct SafeSettings {
     /// that solve was done again with them (`docs/trajectory.md`, "The
     /// active set").
     pub active_fastest_timing: bool,
+    /// The iteration limit of a hard repair round (a round after the
+    /// elastic first solve, with the offsets' slacks fixed at zero) when
+    /// the MOTT unknowns are auxiliary unknowns
+    /// ([`SolveOptions::auxiliary_unknowns`]: `mott` with the
+    /// interior-point backend); `None` for the solver's own limit. Such a
+    /// round that runs this long is failing: over the sweep's 120 variants
+    /// the longest that solved took 183 iterations, while those that
+    /// failed ran to the solver's limit of 1000, and the failed round is
+    /// then solved again elastic from the last solved trajectory either
+    /// way (measured on drone variant 28 of the sweep: 1220 iterations
+    /// with the solver's limit, 520 with 300; `docs/trajectory.md`, "The
+    /// safe mode"). The other methods keep the solver's limit: their
+    /// repair rounds take longer (`dcol` on the bookshelf: 4286
+    /// iterations in 10 solves).
+    pub hard_round_max_iter: Option<usize>,
 }
 
 /// Which pairs the safe mode constrains at which knots
@@ -226,6 +241,7 @@ impl Default for SafeSettings {
             max_rounds: 15,
             active_set: ActiveSet::Auto,
             active_fastest_timing: true,
+            hard_round_max_iter: Some(300),
         }
     }
 }
@@ -552,6 +568,12 @@ impl SolveOptions {
     pub fn validate(&self) -> Result<(), TrajoptError> {
         let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
         let ss = &self.safe_settings;
+        if ss.hard_round_max_iter == Some(0) {
+            return bad(
+                "safe_settings",
+                "hard_round_max_iter must be at least 1 (or None for the solver's limit)".into(),
+            );
+        }
         if !(ss.target >= 0.0 && ss.step > 0.0 && ss.initial_margin >= 0.0 && ss.max_rounds >= 1) {
             return bad(
                 "safe_settings",
@@ -967,11 +989,25 @@ fn attempt(
     // Only elastic first solves so far (the active set's restarts, below).
     let mut only_first_solves = true;
     let mut last_failure: Option<MathematicalProgramResult> = None;
+    // The solver of the hard repair rounds, with their iteration limit.
+    let hard_solver = match (&solver, ss.hard_round_max_iter) {
+        (Nlp::Ip(s), Some(limit)) if options.auxiliary_unknowns() => {
+            let mut hard = s.clone();
+            let settings = hard.settings_mut();
+            settings.max_iter = settings.max_iter.min(limit);
+            Some(Nlp::Ip(hard))
+        }
+        _ => None,
+    };
     loop {
         let round = rounds;
         rounds += 1;
+        let round_solver = match &hard_solver {
+            Some(hard) if tp.is_hard() => hard,
+            _ => &solver,
+        };
         let result = run_round(
-            &solver,
+            round_solver,
             &tp.prog,
             round,
             started,
