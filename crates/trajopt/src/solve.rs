@@ -432,6 +432,19 @@ impl Nlp {
     }
 }
 
+/// The fewest pair-knots that the active set adds after the elastic first
+/// solve, overlapping there, for which that solve is done again from the
+/// start (the restart of [`ActiveSet`]). A single one is repaired by the
+/// hard rounds like any other constraint: on the drone scene the first
+/// solve left one (the wedge at knot 19, 3.3 cm deep), and going on took
+/// 35 iterations where the restart took 62; over the sweep's drone family
+/// 10773 iterations against 12560 (median 85 against 90.5, 90th
+/// percentile 164 against 235), the dual-arm family unchanged. With 3 or
+/// 5: 12827 and 12974 (variant 78 at 1647): the tail moves with the
+/// count, the median (85) and the 90th percentile (161-164) do not
+/// (`docs/trajectory.md`, "The active set").
+const RESTART_MIN_OVERLAPS: usize = 2;
+
 /// The initial barrier parameter of a solve warm-started from the
 /// multipliers of a solve of the same program (other margins, or the
 /// continuation's bodies).
@@ -1116,10 +1129,13 @@ fn attempt(
         // first solve is done again from the user's start with them
         // (measured on dual_arm variant 19 of the sweep: 26 of 53 added
         // pairs overlapped, and the hard rounds after it took 1373
-        // iterations; with the restart 155).
+        // iterations; with the restart 155). One such pair-knot is
+        // repaired like any other ([`RESTART_MIN_OVERLAPS`]).
         let overlapping_added = subknots[before..]
             .iter()
-            .any(|k| k.s == 0.0 && verification.clearance[k.pair][k.segment] < 0.0);
+            .filter(|k| k.s == 0.0 && verification.clearance[k.pair][k.segment] < 0.0)
+            .count()
+            >= RESTART_MIN_OVERLAPS;
         if only_first_solves && overlapping_added && !tp.is_hard() {
             tp = build(&margins, options.initial_guess.as_deref(), &subknots)?;
             previous = None;
