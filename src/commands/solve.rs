@@ -6,7 +6,7 @@
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
 //!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
 //!                  [--active-distance D|all|auto] [--active-start-only]
-//!                  [--convexify] [--verbose]
+//!                  [--cold-mu MU] [--convexify] [--verbose]
 //!                  [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -131,6 +131,12 @@ pub struct SolveArgs {
     /// verification still checks every pair.
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
+    /// The initial barrier parameter of the cold solves with the
+    /// interior-point backend (the first solve, its restart, the elastic
+    /// retries, the continuation stages; default: 0.3 for `mott` and
+    /// `mott-bilevel`, 0.1 for the other methods)
+    #[arg(long, value_name = "MU")]
+    pub cold_mu: Option<f64>,
     /// With an active set that has a distance, choose it from the start's
     /// knots only, not also from the straight line at its fastest timing
     /// (the rule before 2026-12-16).
@@ -235,6 +241,7 @@ impl SolveArgs {
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
         options.safe_settings.active_set = self.active_distance;
         options.safe_settings.active_fastest_timing = !self.active_start_only;
+        options.cold_mu = self.cold_mu;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()

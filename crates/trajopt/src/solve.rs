@@ -432,6 +432,12 @@ impl Nlp {
     }
 }
 
+/// The default initial barrier parameter of the cold solves of `mott` and
+/// `mott-bilevel` ([`SolveOptions::cold_mu`]). At 0.1 the first solve of
+/// the drone spent 34 of its 52 iterations at that barrier parameter,
+/// with inertia corrections up to `delta_w = 100`; at 0.3 its 49.
+pub const MOTT_COLD_MU: f64 = 0.3;
+
 /// The fewest pair-knots that the active set adds after the elastic first
 /// solve, overlapping there, for which that solve is done again from the
 /// start (the restart of [`ActiveSet`]). A single one is repaired by the
@@ -508,6 +514,19 @@ pub struct SolveOptions {
     /// [`SolveOptions::convexification`]). Default `false`: measured in
     /// docs/trajectory.md, "Convexified Hessians".
     pub convexify: bool,
+    /// The initial barrier parameter of the cold solves with the
+    /// interior-point backend: the first solve, its restart, the elastic
+    /// retries of failed repair rounds, the continuation stages (the warm
+    /// starts have their own). `None` (the default): 0.3 for `mott` and
+    /// `mott-bilevel` ([`SolveOptions::cold_start_mu`]), the backend's
+    /// [`InteriorPointSettings::mu_init`] for the other methods. Measured
+    /// (tenth session) against 0.1, Ipopt's and the backend's default:
+    /// the sweep's drone family 10773 -> 9515 iterations, its dual-arm
+    /// family 2311 -> 2180, `mott` on the four scenes 47 / 253 / 85 / 81 ->
+    /// 47 / 257 / 82 / 65, `mott-bilevel` 38 / 279 / 179 / 199 -> 36 / 266
+    /// / 171 / 146; `dcol` with 0.3 fails the bookshelf, so it keeps 0.1
+    /// (docs/trajectory.md, "The first barrier parameter").
+    pub cold_mu: Option<f64>,
 }
 
 impl Default for SolveOptions {
@@ -552,6 +571,7 @@ impl Default for SolveOptions {
             parallel_evaluation: true,
             retry_without_continuation: true,
             convexify: false,
+            cold_mu: None,
         }
     }
 }
@@ -577,10 +597,27 @@ impl SolveOptions {
             && matches!(self.method, Method::Mott | Method::MottBilevel)
     }
 
+    /// The initial barrier parameter of the cold solves
+    /// ([`SolveOptions::cold_mu`]): its value, or by default
+    /// [`MOTT_COLD_MU`] for `mott` and `mott-bilevel` and
+    /// `interior_point.mu_init` for the other methods.
+    pub fn cold_start_mu(&self) -> f64 {
+        match (self.cold_mu, self.method) {
+            (Some(mu), _) => mu,
+            (None, Method::Mott | Method::MottBilevel) => MOTT_COLD_MU,
+            (None, _) => self.interior_point.mu_init,
+        }
+    }
+
     /// Checks every option; the error names the bad one.
     pub fn validate(&self) -> Result<(), TrajoptError> {
         let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
         let ss = &self.safe_settings;
+        if let Some(mu) = self.cold_mu {
+            if !(mu > 0.0 && mu.is_finite()) {
+                return bad("cold_mu", format!("must be positive and finite, got {mu}"));
+            }
+        }
         if ss.hard_round_max_iter == Some(0) {
             return bad(
                 "safe_settings",
@@ -903,7 +940,9 @@ fn attempt(
     let active = active_pairs(scene, options, active_distance)?;
     let solver = match options.backend {
         Backend::InteriorPoint => {
-            Nlp::Ip(InteriorPointSolver::new().with_settings(options.interior_point.clone()))
+            let mut settings = options.interior_point.clone();
+            settings.mu_init = options.cold_start_mu();
+            Nlp::Ip(InteriorPointSolver::new().with_settings(settings))
         }
         Backend::Ipopt => {
             let mut s = IpoptSolver::new().with_settings(options.ipopt.clone());
