@@ -422,6 +422,9 @@ fn a_failed_continuation_is_retried_without_it() {
         ..SolveOptions::default()
     };
     every_pair.safe_settings.active_set = ActiveSet::All;
+    // The barrier parameter of the cold solves before the tenth session:
+    // with the default 0.3 the first attempt is certified.
+    every_pair.cold_mu = Some(0.1);
     let auxiliary = run(&scene, &every_pair);
     check_safe(&auxiliary, &scene);
     let first = auxiliary
@@ -442,6 +445,7 @@ fn a_failed_continuation_is_retried_without_it() {
     // too (the default since the tenth session) the retry is not
     // certified in 4 rounds either.
     options.safe_settings.active_fastest_timing = false;
+    options.cold_mu = Some(0.1);
     let o = run(&scene, &options);
     check_safe(&o, &scene);
     let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
