@@ -199,6 +199,13 @@ fn bad_options_are_errors_that_name_the_option() {
             "invalid option `safe_settings`",
         ),
         (
+            SolveOptions {
+                cold_mu: Some(-1.0),
+                ..SolveOptions::default()
+            },
+            "invalid option `cold_mu`: must be positive and finite, got -1",
+        ),
+        (
             {
                 let mut o = SolveOptions::default();
                 o.safe_settings.hard_round_max_iter = Some(0);

@@ -502,6 +502,59 @@ fn hard_repair_rounds_have_their_own_iteration_limit() {
     );
 }
 
+/// The cold solves start at `cold_mu`: by default 0.3 for the MOTT
+/// methods and the backend's `mu_init` for the others, and the value
+/// reaches the first solve (its iterates change, from the same start).
+#[test]
+fn the_cold_solves_start_at_their_barrier_parameter() {
+    let default = SolveOptions::default();
+    assert_eq!(default.cold_start_mu(), mott::trajopt::solve::MOTT_COLD_MU);
+    for (method, mu) in [
+        (Method::MottBilevel, mott::trajopt::solve::MOTT_COLD_MU),
+        (Method::Dcol, default.interior_point.mu_init),
+        (Method::MottLiteral, default.interior_point.mu_init),
+    ] {
+        let o = SolveOptions {
+            method,
+            ..default.clone()
+        };
+        assert_eq!(o.cold_start_mu(), mu, "{method:?}");
+        let set = SolveOptions {
+            cold_mu: Some(0.7),
+            ..o
+        };
+        assert_eq!(set.cold_start_mu(), 0.7);
+    }
+    let scene = load_scene("freebody").unwrap();
+    let first_steps = |o: &SolveOutcome| -> Vec<f64> {
+        o.report
+            .convergence
+            .iter()
+            .filter(|i| i.round == 0)
+            .take(3)
+            .map(|i| i.objective)
+            .collect()
+    };
+    let at = |mu: f64| {
+        run(
+            &scene,
+            &SolveOptions {
+                cold_mu: Some(mu),
+                ..SolveOptions::default()
+            },
+        )
+    };
+    let (low, high) = (at(0.1), at(0.3));
+    // The same start, other steps.
+    assert_eq!(first_steps(&low)[0], first_steps(&high)[0]);
+    assert_ne!(first_steps(&low)[1..], first_steps(&high)[1..]);
+    // The default is 0.3.
+    assert_eq!(
+        first_steps(&run(&scene, &SolveOptions::default())),
+        first_steps(&high)
+    );
+}
+
 /// When the retry fails too, the first attempt's result is returned, with
 /// the failures named and every attempt counted.
 #[test]

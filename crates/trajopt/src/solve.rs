@@ -435,7 +435,8 @@ impl Nlp {
 /// The default initial barrier parameter of the cold solves of `mott` and
 /// `mott-bilevel` ([`SolveOptions::cold_mu`]). At 0.1 the first solve of
 /// the drone spent 34 of its 52 iterations at that barrier parameter,
-/// with inertia corrections up to `delta_w = 100`; at 0.3 its 49.
+/// with inertia corrections up to `delta_w = 100`; at 0.3 it takes 49
+/// iterations in all.
 pub const MOTT_COLD_MU: f64 = 0.3;
 
 /// The fewest pair-knots that the active set adds after the elastic first
