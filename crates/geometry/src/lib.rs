@@ -17,7 +17,8 @@
 //! - [`smooth`]: the paper's superquadric smoothing and the one-sided one,
 //!   `ybar` by LP, the known error (insets).
 //! - [`distance`]: exact signed distance of two polytopes (ground truth, parry).
-//! - [`mott`]: the MOTT equations (literal and full-rank), uniqueness.
+//! - [`mott`]: the MOTT equations (literal and full-rank), uniqueness;
+//!   [`dense`]: their small dense solves.
 //! - [`solver`]: the dedicated MOTT solver (Newton, warm-startable).
 //! - [`program`]: the MOTT equations as `mott-program` constraints; the Ipopt query.
 //! - [`reference`](mod@reference): a slow but certain distance of two smooth bodies.
@@ -45,6 +46,7 @@
 pub mod barrier;
 pub mod central_scaling;
 pub mod convex;
+pub mod dense;
 pub mod distance;
 pub mod ellipsoid;
 pub mod error;

@@ -44,6 +44,7 @@
 
 use crate::barrier;
 use crate::convex::SmoothConvex;
+use crate::dense::lu_solve;
 use crate::distance::polytope_distance;
 use crate::error::{GeometryError, Result};
 use crate::mott::{FullUnknowns, full_residual, full_residual_jacobian, uniqueness};
@@ -359,7 +360,7 @@ impl MottSolver {
         };
         while r.norm() > tol && it < max_it {
             it += 1;
-            let dz = jac.lu().solve(&(-r))?;
+            let dz = lu_solve(&jac, &(-r))?;
             let z0 = z.to_vector();
             let mut s = 1.0;
             let mut moved = false;

@@ -667,7 +667,7 @@ impl Evaluator for KnotMott {
                 &z,
             );
             let rp = SVector::<f64, 12>::from_column_slice(&r[p * nz..(p + 1) * nz]);
-            let Some(yp) = jz.transpose().lu().solve(&(-rp)) else {
+            let Some(yp) = mott_geometry::dense::lu_solve_transpose(&jz, &(-rp)) else {
                 return Ok(false);
             };
             y[p * nr..(p + 1) * nr].copy_from_slice(yp.as_slice());

@@ -217,10 +217,7 @@ impl KnotMottReduced {
             })?;
         let mut e = SVector::<f64, 12>::zeros();
         e[MottForm::PHI] = 1.0;
-        let lambda = jz
-            .transpose()
-            .lu()
-            .solve(&e)
+        let lambda = mott_geometry::dense::lu_solve_transpose(&jz, &e)
             .ok_or_else(|| EvalError::new("singular MOTT conditions (flat contact?)"))?;
         let nu = DVector::from_column_slice((-lambda).as_slice());
         let grad = jq.transpose() * &nu;
