@@ -52,6 +52,7 @@ test: deps
 bench: deps
 	$(CARGO) bench -p mott-program --bench chain
 	$(CARGO) bench -p mott-kinematics --bench fk
+	$(CARGO) bench -p mott-geometry --bench dense
 	$(CARGO) build --release --bins
 	./target/release/mott bench --runs 3
 
