@@ -24,7 +24,7 @@
 //! only: the rows are contiguous and the loop bounds constants, so each
 //! row update is a few two-lane vector operations without bounds checks,
 //! and neither the factors nor the permutation are stored (measured:
-//! 4.1 % fewer instructions for the whole drone scene, docs/benchmarks.md).
+//! 3.7 % fewer instructions for the whole drone scene, docs/benchmarks.md).
 //! The equality with nalgebra is tested on random, sparse, scaled and
 //! singular matrices.
 //!
@@ -40,22 +40,13 @@
 
 use nalgebra::{SMatrix, SVector};
 
-/// Solves `a x = b` (see the module docs); `None` when a pivot is zero.
+/// Solves `a x = b` (see the module docs); `None` when a pivot is zero or
+/// an entry is not finite.
 pub fn lu_solve<const N: usize>(
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
-    let mut m = [[0.0; N]; N];
-    for (r, row) in m.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = a[(r, c)];
-        }
-    }
-    let mut rhs = [0.0; N];
-    for (r, v) in rhs.iter_mut().enumerate() {
-        *v = b[r];
-    }
-    solve_rows(&mut m, &mut rhs).then(|| SVector::from(rhs))
+    solve_copied(b, |r, c| a[(r, c)])
 }
 
 /// Solves `a^T x = b`: [`lu_solve`] of the transpose, bitwise nalgebra's
@@ -64,10 +55,20 @@ pub fn lu_solve_transpose<const N: usize>(
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
+    solve_copied(b, |r, c| a[(c, r)])
+}
+
+/// [`solve_rows`] on the row-major copy of the matrix whose entry `(r, c)`
+/// is `entry(r, c)`.
+#[inline(always)]
+fn solve_copied<const N: usize>(
+    b: &SVector<f64, N>,
+    entry: impl Fn(usize, usize) -> f64,
+) -> Option<SVector<f64, N>> {
     let mut m = [[0.0; N]; N];
     for (r, row) in m.iter_mut().enumerate() {
         for (c, v) in row.iter_mut().enumerate() {
-            *v = a[(c, r)];
+            *v = entry(r, c);
         }
     }
     let mut rhs = [0.0; N];
