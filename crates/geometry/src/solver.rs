@@ -51,7 +51,7 @@ use crate::mott::{FullUnknowns, full_residual, full_residual_jacobian, uniquenes
 use crate::pose::Pose;
 use crate::reference::smooth_distance;
 use crate::smooth::SmoothPolytope;
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, SMatrix, Vector3};
 
 /// Options of the dedicated solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -317,6 +317,26 @@ impl MottSolver {
         A: SmoothConvex + ?Sized,
         B: SmoothConvex + ?Sized,
     {
+        self.refine_with_jacobian(bi, pi, bj, pj, z).map(|(s, _)| s)
+    }
+
+    /// [`MottSolver::refine`], with the Jacobian of the full-rank equations
+    /// at the solution's unknowns and the same poses (bitwise
+    /// [`crate::mott::full_residual_jacobian`] there: the last one Newton
+    /// computed), for callers that need it next, such as the adjoint
+    /// multipliers of a trajectory optimizer.
+    pub fn refine_with_jacobian<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        z: FullUnknowns,
+    ) -> Option<(MottSolution, SMatrix<f64, 12, 12>)>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
         self.newton_inner(bi, pi, bj, pj, z, false)
     }
 
@@ -332,7 +352,7 @@ impl MottSolver {
         A: SmoothConvex + ?Sized,
         B: SmoothConvex + ?Sized,
     {
-        self.newton_inner(bi, pi, bj, pj, z, true)
+        self.newton_inner(bi, pi, bj, pj, z, true).map(|(s, _)| s)
     }
 
     fn newton_inner<A, B>(
@@ -343,7 +363,7 @@ impl MottSolver {
         pj: &Pose,
         mut z: FullUnknowns,
         escape: bool,
-    ) -> Option<MottSolution>
+    ) -> Option<(MottSolution, SMatrix<f64, 12, 12>)>
     where
         A: SmoothConvex + ?Sized,
         B: SmoothConvex + ?Sized,
@@ -431,16 +451,21 @@ impl MottSolver {
             return None;
         }
         let a = z.a / z.a.norm();
-        Some(MottSolution {
-            phi: z.phi,
-            normal: a,
-            point_i: pi.transform_point(&Point3::from(z.u_i)),
-            point_j: pj.transform_point(&Point3::from(z.u_j)),
-            unknowns: z,
-            iterations: it,
-            residual: r.norm(),
-            fallback: false,
-        })
+        // `jac` is the Jacobian at `z`: the start's, or that of the
+        // accepted trial point.
+        Some((
+            MottSolution {
+                phi: z.phi,
+                normal: a,
+                point_i: pi.transform_point(&Point3::from(z.u_i)),
+                point_j: pj.transform_point(&Point3::from(z.u_j)),
+                unknowns: z,
+                iterations: it,
+                residual: r.norm(),
+                fallback: false,
+            },
+            jac,
+        ))
     }
 }
 

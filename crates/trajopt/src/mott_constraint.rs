@@ -161,6 +161,28 @@ pub struct KnotMott {
     /// ([`KnotMott::with_convexification`]).
     convexify: bool,
     scratch: Mutex<Scratch>,
+    /// Per pair, the Jacobian `J_z` at the inputs of its last auxiliary
+    /// solve ([`Evaluator::solve_auxiliary`]), for the adjoint multipliers
+    /// at the same point.
+    solved: Mutex<Vec<Option<SolvedJacobian>>>,
+}
+
+/// A pair's `J_z` (the Jacobian of its full-rank equations in its
+/// unknowns) and the inputs it was computed at: the knot's configuration
+/// and the pair's unknowns, compared bit for bit.
+struct SolvedJacobian {
+    q: Vec<f64>,
+    z: [f64; 12],
+    jz: SMatrix<f64, 12, 12>,
+}
+
+impl SolvedJacobian {
+    fn at(&self, q: &[f64], z: &[f64]) -> Option<&SMatrix<f64, 12, 12>> {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        (same(&self.q, q) && same(&self.z, z)).then_some(&self.jz)
+    }
 }
 
 fn moving_vars(model: &Model, link: LinkId) -> Vec<usize> {
@@ -302,6 +324,7 @@ impl KnotMott {
             auxiliary: false,
             convexify,
             scratch: Mutex::new(scratch),
+            solved: Mutex::new((0..pairs.len()).map(|_| None).collect()),
         }
     }
 
@@ -627,26 +650,52 @@ impl Evaluator for KnotMott {
         }
         let solver = mott_geometry::MottSolver::default();
         let nz = self.form.unknowns();
+        let mut cache = self.solved.lock().unwrap_or_else(|e| e.into_inner());
         for p in 0..self.pairs.len() {
             let (ba, pa, bb, pb, z0) = self.full_pair_at(x, p)?;
             let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
-            let solved = match solver.refine(sa, &pa, sb, &pb, z0) {
-                Some(s) => s,
-                None => solver
-                    .solve_from_unknowns(sa, &pa, sb, &pb, z0)
-                    .map_err(|e| {
-                        EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
-                    })?,
+            let (solved, jz) = match solver.refine_with_jacobian(sa, &pa, sb, &pb, z0) {
+                Some((s, jz)) => (s, Some(jz)),
+                None => (
+                    solver
+                        .solve_from_unknowns(sa, &pa, sb, &pb, z0)
+                        .map_err(|e| {
+                            EvalError::new(format!(
+                                "MOTT unknowns of `{}`-`{}`: {e}",
+                                ba.name, bb.name
+                            ))
+                        })?,
+                    None,
+                ),
             };
             let off = self.unknowns_offset(p);
-            x[off..off + nz].copy_from_slice(solved.unknowns.to_vector().as_slice());
+            let z: [f64; 12] = solved.unknowns.to_vector().into();
+            x[off..off + nz].copy_from_slice(&z);
+            cache[p] = match (jz, cache[p].take()) {
+                (Some(jz), Some(mut c)) => {
+                    c.q.copy_from_slice(&x[..self.nq]);
+                    c.z = z;
+                    c.jz = jz;
+                    Some(c)
+                }
+                (Some(jz), None) => Some(SolvedJacobian {
+                    q: x[..self.nq].to_vec(),
+                    z,
+                    jz,
+                }),
+                (None, _) => None,
+            };
         }
         Ok(true)
     }
 
     /// Per pair, `J_z^T y_p = -r_p` with the pair's 12 x 12 block `J_z`
     /// (the Jacobian of the same equations at fixed poses,
-    /// [`mott_geometry::mott::full_residual_jacobian`]).
+    /// [`mott_geometry::mott::full_residual_jacobian`]). At the inputs of
+    /// the last [`Evaluator::solve_auxiliary`] (the solver's accepted
+    /// point) `J_z` is the one its Newton iteration left
+    /// ([`mott_geometry::MottSolver::refine_with_jacobian`]), bitwise the
+    /// same; elsewhere it is computed.
     fn auxiliary_multipliers(
         &self,
         x: &[f64],
@@ -657,15 +706,28 @@ impl Evaluator for KnotMott {
             return Ok(false);
         }
         let (nz, nr) = (self.form.unknowns(), self.form.rows());
+        let cache = self.solved.lock().unwrap_or_else(|e| e.into_inner());
         for p in 0..self.pairs.len() {
-            let (ba, pa, bb, pb, z) = self.full_pair_at(x, p)?;
-            let (_, jz) = mott_geometry::mott::full_residual_jacobian(
-                ba.shape.as_ref(),
-                &pa,
-                bb.shape.as_ref(),
-                &pb,
-                &z,
-            );
+            let off = self.unknowns_offset(p);
+            // The auxiliary solve at these inputs left `J_z` (bitwise the
+            // one computed here otherwise).
+            let cached = cache[p]
+                .as_ref()
+                .and_then(|c| c.at(&x[..self.nq], &x[off..off + nz]));
+            let jz = match cached {
+                Some(jz) => *jz,
+                None => {
+                    let (ba, pa, bb, pb, z) = self.full_pair_at(x, p)?;
+                    mott_geometry::mott::full_residual_jacobian(
+                        ba.shape.as_ref(),
+                        &pa,
+                        bb.shape.as_ref(),
+                        &pb,
+                        &z,
+                    )
+                    .1
+                }
+            };
             let rp = SVector::<f64, 12>::from_column_slice(&r[p * nz..(p + 1) * nz]);
             let Some(yp) = mott_geometry::dense::lu_solve_transpose(&jz, &(-rp)) else {
                 return Ok(false);

@@ -626,3 +626,52 @@ fn hessian_convexification_is_the_negative_part_of_the_reduced_hessian() {
         "only {checked_negative} indefinite cases"
     );
 }
+
+/// The adjoint multipliers reuse the Jacobian `J_z` that the auxiliary
+/// solve left, and only at its inputs: at the solved point they are bitwise
+/// those of an evaluator that computes `J_z` afresh; after the
+/// configuration or one unknown moved (no new solve), too (a stale `J_z`
+/// would give other multipliers: checked by breaking the comparison of the
+/// inputs).
+#[test]
+fn adjoint_multipliers_reuse_the_auxiliary_solves_jacobian_only_at_its_inputs() {
+    let m = Arc::new(model());
+    let bodies = bodies(&m, Smoothing::OneSided, false);
+    let pairs = [(0, 1), (0, 2), (2, 1)];
+    let nq = m.num_variables();
+    let new =
+        || KnotMott::new(m.clone(), bodies.clone(), &pairs, MottForm::Full).with_auxiliary(true);
+    let (ev, fresh) = (new(), new());
+    let mut x: Vec<f64> = vec![0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
+    for _ in &pairs {
+        x.extend([
+            0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 1.0, 0.0, 0.0, 0.1, 1.0, 1.0,
+        ]);
+    }
+    // From rough unknowns the solve falls back to the cold query (which
+    // leaves no Jacobian); after a small move Newton refines them.
+    assert!(ev.solve_auxiliary(&mut x).unwrap());
+    for v in x.iter_mut().take(nq) {
+        *v += 0.02;
+    }
+    assert!(ev.solve_auxiliary(&mut x).unwrap());
+    let r: Vec<f64> = (0..ev.auxiliary_inputs().len())
+        .map(|k| ((k * 5) % 7) as f64 - 3.0)
+        .collect();
+    let multipliers = |ev: &KnotMott, x: &[f64]| {
+        let mut y = vec![0.0; ev.num_outputs()];
+        assert!(ev.auxiliary_multipliers(x, &r, &mut y).unwrap());
+        y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(multipliers(&ev, &x), multipliers(&fresh, &x));
+    let mut moved_q = x.clone();
+    for v in moved_q.iter_mut().take(nq) {
+        *v += 1e-3;
+    }
+    assert_eq!(multipliers(&ev, &moved_q), multipliers(&fresh, &moved_q));
+    assert_ne!(multipliers(&ev, &moved_q), multipliers(&ev, &x));
+    let mut moved_z = x.clone();
+    moved_z[nq + 12 + 9] += 1e-3;
+    assert_eq!(multipliers(&ev, &moved_z), multipliers(&fresh, &moved_z));
+    assert_ne!(multipliers(&ev, &moved_z), multipliers(&ev, &x));
+}
