@@ -161,27 +161,32 @@ pub struct KnotMott {
     /// ([`KnotMott::with_convexification`]).
     convexify: bool,
     scratch: Mutex<Scratch>,
-    /// Per pair, the Jacobian `J_z` at the inputs of its last auxiliary
-    /// solve ([`Evaluator::solve_auxiliary`]), for the adjoint multipliers
-    /// at the same point.
-    solved: Mutex<Vec<Option<SolvedJacobian>>>,
+    /// The Jacobians `J_z` of the last auxiliary solve
+    /// ([`Evaluator::solve_auxiliary`]), for the adjoint multipliers at the
+    /// same point.
+    solved: Mutex<SolvedJacobians>,
 }
 
-/// A pair's `J_z` (the Jacobian of its full-rank equations in its
-/// unknowns) and the inputs it was computed at: the knot's configuration
-/// and the pair's unknowns, compared bit for bit.
-struct SolvedJacobian {
+/// The configuration of the last auxiliary solve and, per pair, the
+/// unknowns it returned with `J_z` there (the Jacobian of the pair's
+/// full-rank equations in its unknowns; `None` where the cold query
+/// answered). Inputs are compared bit for bit.
+struct SolvedJacobians {
     q: Vec<f64>,
-    z: [f64; 12],
-    jz: SMatrix<f64, 12, 12>,
+    pairs: Vec<Option<([f64; 12], SMatrix<f64, 12, 12>)>>,
 }
 
-impl SolvedJacobian {
-    fn at(&self, q: &[f64], z: &[f64]) -> Option<&SMatrix<f64, 12, 12>> {
+impl SolvedJacobians {
+    /// Pair `p`'s `J_z`, if the last solve left it at configuration `q`
+    /// and unknowns `z`.
+    fn at(&self, q: &[f64], p: usize, z: &[f64]) -> Option<&SMatrix<f64, 12, 12>> {
         let same = |a: &[f64], b: &[f64]| {
             a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
         };
-        (same(&self.q, q) && same(&self.z, z)).then_some(&self.jz)
+        match &self.pairs[p] {
+            Some((zp, jz)) if same(&self.q, q) && same(zp, z) => Some(jz),
+            _ => None,
+        }
     }
 }
 
@@ -324,7 +329,10 @@ impl KnotMott {
             auxiliary: false,
             convexify,
             scratch: Mutex::new(scratch),
-            solved: Mutex::new((0..pairs.len()).map(|_| None).collect()),
+            solved: Mutex::new(SolvedJacobians {
+                q: Vec::new(),
+                pairs: vec![None; pairs.len()],
+            }),
         }
     }
 
@@ -651,6 +659,9 @@ impl Evaluator for KnotMott {
         let solver = mott_geometry::MottSolver::default();
         let nz = self.form.unknowns();
         let mut cache = self.solved.lock().unwrap_or_else(|e| e.into_inner());
+        // No configuration until every pair is solved: a solve that fails
+        // part-way leaves nothing to reuse.
+        cache.q.clear();
         for p in 0..self.pairs.len() {
             let (ba, pa, bb, pb, z0) = self.full_pair_at(x, p)?;
             let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
@@ -671,21 +682,9 @@ impl Evaluator for KnotMott {
             let off = self.unknowns_offset(p);
             let z: [f64; 12] = solved.unknowns.to_vector().into();
             x[off..off + nz].copy_from_slice(&z);
-            cache[p] = match (jz, cache[p].take()) {
-                (Some(jz), Some(mut c)) => {
-                    c.q.copy_from_slice(&x[..self.nq]);
-                    c.z = z;
-                    c.jz = jz;
-                    Some(c)
-                }
-                (Some(jz), None) => Some(SolvedJacobian {
-                    q: x[..self.nq].to_vec(),
-                    z,
-                    jz,
-                }),
-                (None, _) => None,
-            };
+            cache.pairs[p] = jz.map(|jz| (z, jz));
         }
+        cache.q.extend_from_slice(&x[..self.nq]);
         Ok(true)
     }
 
@@ -711,10 +710,7 @@ impl Evaluator for KnotMott {
             let off = self.unknowns_offset(p);
             // The auxiliary solve at these inputs left `J_z` (bitwise the
             // one computed here otherwise).
-            let cached = cache[p]
-                .as_ref()
-                .and_then(|c| c.at(&x[..self.nq], &x[off..off + nz]));
-            let jz = match cached {
+            let jz = match cache.at(&x[..self.nq], p, &x[off..off + nz]) {
                 Some(jz) => *jz,
                 None => {
                     let (ba, pa, bb, pb, z) = self.full_pair_at(x, p)?;
