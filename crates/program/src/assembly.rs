@@ -22,20 +22,23 @@
 //!
 //! # Evaluation on two threads
 //!
-//! A constraint evaluation (values, Jacobian or Hessian) may be split in
-//! two halves of about equal work (local Jacobian and Hessian entries):
-//! the calling thread evaluates the first, a job on rayon's pool the
-//! second, each binding into its own buffers; then the buffers are added
-//! into the global arrays in binding order, as a sequential evaluation
-//! adds them, so the sums, and the solver's iterates, are bitwise the
-//! same, and a failure is that of the first failing binding in binding
-//! order. An evaluation is split when the program allows it
-//! ([`MathematicalProgram::set_parallel_evaluation`]), rayon's pool has two
-//! threads or more, and the last evaluation of the same kind took,
-//! sequentially, at least [`PARALLEL_MIN_TIME`] (for a split one: twice
-//! the calling thread's half), because handing work to a sleeping pool
-//! thread costs tens of microseconds. Costs are evaluated sequentially (a
-//! trajectory's are few and linear or quadratic).
+//! A constraint evaluation (values, Jacobian, Hessian, and the auxiliary
+//! passes below) may be shared by the calling thread and a second one:
+//! the bindings are cut into chunks of about equal work (local Jacobian
+//! and Hessian entries), each thread takes the next chunk nobody has taken
+//! until none is left, and evaluates each binding into its own buffers;
+//! then the buffers are added into the global arrays in binding order, as
+//! a sequential evaluation adds them, so the sums, and the solver's
+//! iterates, are bitwise the same, and a failure is that of the first
+//! failing binding in binding order. An evaluation is shared when the
+//! program allows it ([`MathematicalProgram::set_parallel_evaluation`]),
+//! the machine has two cores (`RAYON_NUM_THREADS=1` says no), and the last
+//! evaluation of the same kind took, sequentially, at least
+//! [`PARALLEL_MIN_TIME`] (for a shared one: the sum of its chunks'
+//! times). The second thread is kept awake between evaluations
+//! ([`crate::eval_thread`]): woken from sleep it would start tens of
+//! microseconds late. Costs are evaluated sequentially (a trajectory's
+//! are few and linear or quadratic).
 //!
 //! # Auxiliary unknowns
 //!
@@ -51,6 +54,8 @@
 use crate::evaluator::EvalError;
 use crate::program::{ConstraintTerm, CostTerm, MathematicalProgram};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// Which evaluation failed.
@@ -221,41 +226,77 @@ impl Scratch {
 }
 
 /// Sequential duration of an evaluation from which the next one of the
-/// same kind is split between two threads (module docs). Handing work to
-/// a sleeping pool thread costs some tens of microseconds on this
-/// project's 2-core KVM guest: split, a bookshelf value evaluation took
-/// 83 us against 47 us sequentially, its Hessian 135 us against 175 us,
-/// a dual-arm Hessian 0.73 ms against 1.05 ms (docs/benchmarks.md,
-/// "Evaluation on two threads").
-pub const PARALLEL_MIN_TIME: Duration = Duration::from_micros(200);
+/// same kind is shared by two threads (module docs). With the second
+/// thread awake a hand-over costs a few microseconds; on freebody, whose
+/// evaluations take 10-60 us, every threshold from 0 to 100 us gave the
+/// same evaluation time (docs/benchmarks.md, "Evaluation on two threads").
+pub const PARALLEL_MIN_TIME: Duration = Duration::from_micros(20);
 
-/// Runs `each` on every constraint slot with its scratch, the slots from
-/// `half` on in a job on rayon's pool while the calling thread does the
-/// others. Returns the sequential duration, estimated as twice the calling
-/// thread's half (the halves have about equal work).
+/// Runs `each` on every constraint slot with its scratch, on the calling
+/// thread and the evaluations' second one ([`crate::eval_thread`]): the
+/// slots are cut into chunks of about equal work at `bounds` (the first
+/// slot of each chunk, then the number of slots), and each thread takes
+/// the next chunk nobody has taken until none is left, so a chunk that
+/// takes longer than its work suggests, or a thread that starts late, does
+/// not leave the other waiting. Returns the sequential duration (the sum
+/// of the chunks' times).
 fn for_each_slot(
-    half: usize,
+    bounds: &[usize],
     slots: &[ConstraintSlot],
     scratch: &mut [Scratch],
     each: impl Fn(&ConstraintSlot, &mut Scratch) + Sync,
 ) -> Duration {
     let started = Instant::now();
-    let (first, second) = slots.split_at(half);
-    let (first_sc, second_sc) = scratch.split_at_mut(half);
-    let each = &each;
-    let mut own = Duration::ZERO;
-    rayon::in_place_scope(|scope| {
-        scope.spawn(move |_| {
-            for (slot, sc) in second.iter().zip(second_sc) {
-                each(slot, sc);
-            }
-        });
-        for (slot, sc) in first.iter().zip(first_sc) {
+    // (on the pool's own thread, a nested solve, a chunk handed over could
+    // never start)
+    let pool = crate::eval_thread::pool().filter(|p| p.current_thread_index().is_none());
+    let Some(pool) = pool else {
+        for (slot, sc) in slots.iter().zip(scratch) {
             each(slot, sc);
         }
-        own = started.elapsed();
+        return started.elapsed();
+    };
+    // Each chunk behind a lock that the thread claiming it takes once.
+    let mut chunks = Vec::with_capacity(bounds.len().saturating_sub(1));
+    let (mut rest, mut rest_sc) = (slots, scratch);
+    for w in bounds.windows(2) {
+        let (chunk, tail) = rest.split_at(w[1] - w[0]);
+        let (chunk_sc, tail_sc) = std::mem::take(&mut rest_sc).split_at_mut(w[1] - w[0]);
+        chunks.push(Mutex::new(Some((chunk, chunk_sc))));
+        (rest, rest_sc) = (tail, tail_sc);
+    }
+    let (next, finished, busy) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicU64::new(0));
+    let work = || {
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(chunk) = chunks.get(i) else {
+                break;
+            };
+            let t = Instant::now();
+            let taken = chunk.lock().unwrap_or_else(|e| e.into_inner()).take();
+            if let Some((chunk, chunk_sc)) = taken {
+                for (slot, sc) in chunk.iter().zip(chunk_sc) {
+                    each(slot, sc);
+                }
+            }
+            let dt = u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            busy.fetch_add(dt, Ordering::Relaxed);
+            finished.fetch_add(1, Ordering::Release);
+        }
+    };
+    crate::eval_thread::handing_over(pool);
+    pool.in_place_scope(|scope| {
+        let work = &work;
+        scope.spawn(move |_| work());
+        work();
+        // A chunk may still be running on the other thread: wait for it
+        // here rather than asleep in the scope's latch, whose wake-up is
+        // what the polling thread avoids.
+        while finished.load(Ordering::Acquire) < chunks.len() {
+            std::hint::spin_loop();
+        }
     });
-    2 * own
+    Duration::from_nanos(busy.load(Ordering::Relaxed))
 }
 
 /// The evaluator of a constraint slot with auxiliary unknowns.
@@ -344,14 +385,14 @@ pub struct Assembly<'p> {
     costs: Vec<CostSlot>,
     constraints: Vec<ConstraintSlot>,
     /// One per entry of `constraints`, for the evaluations split between
-    /// two threads (empty when `split` is `None`).
+    /// two threads (empty when `chunks` is `None`).
     scratch: Vec<Scratch>,
     /// The one scratch of the sequential evaluations, as large as the
     /// largest slot's.
     shared: Scratch,
-    /// Where the second thread's half of `constraints` starts (`None`:
-    /// always sequential).
-    split: Option<usize>,
+    /// Where the chunks of `constraints` that two threads share start
+    /// ([`work_chunks`]; `None`: always sequential).
+    chunks: Option<Vec<usize>>,
     /// Per kind of evaluation ([`Kind::index`]; the constraint passes set
     /// theirs, the costs' stay zero): the sequential duration of the last
     /// one (module docs).
@@ -370,28 +411,35 @@ pub struct Assembly<'p> {
     pub stats: EvalStats,
 }
 
-/// Where the constraint slots may be split between two threads: the first
-/// slot of the second half of the work (local Jacobian and Hessian entries
-/// of the generic bindings), or `None` when the evaluations are always
-/// sequential (module docs).
-fn two_thread_split(prog: &MathematicalProgram, slots: &[ConstraintSlot]) -> Option<usize> {
+/// Chunks in which two threads share the constraint passes
+/// ([`for_each_slot`]).
+const CHUNKS: usize = 4;
+
+/// Where the constraint slots are cut for the evaluations on two threads:
+/// the first slot of each of up to [`CHUNKS`] chunks of about equal work
+/// (local Jacobian and Hessian entries of the generic bindings), then the
+/// number of slots; `None` when the evaluations are always sequential
+/// (module docs).
+fn work_chunks(prog: &MathematicalProgram, slots: &[ConstraintSlot]) -> Option<Vec<usize>> {
     let work = |slot: &ConstraintSlot| match prog.constraints[slot.binding].term {
         ConstraintTerm::Generic(_) => slot.jac_map.len() + slot.hess_map.len(),
         _ => 0,
     };
     let total: usize = slots.iter().map(work).sum();
-    if !prog.parallel_evaluation() || total == 0 || rayon::current_num_threads() < 2 {
+    if !prog.parallel_evaluation() || total == 0 || !crate::eval_thread::two_cores() {
         return None;
     }
+    let mut bounds = vec![0];
     let mut done = 0;
-    slots
-        .iter()
-        .position(|slot| {
-            done += work(slot);
-            2 * done >= total
-        })
-        .map(|k| k + 1)
-        .filter(|&k| k < slots.len())
+    for (k, slot) in slots.iter().enumerate() {
+        done += work(slot);
+        // a chunk ends where the work passes the next multiple of total/CHUNKS
+        if done * CHUNKS >= bounds.len() * total && k + 1 < slots.len() {
+            bounds.push(k + 1);
+        }
+    }
+    bounds.push(slots.len());
+    (bounds.len() > 2).then_some(bounds)
 }
 
 /// Sorted, deduplicated pattern and the slot of each requested entry.
@@ -615,9 +663,9 @@ impl<'p> Assembly<'p> {
             .iter()
             .map(lengths)
             .fold((0, 0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2.max(b.2)));
-        let split = two_thread_split(prog, &constraints);
+        let chunks = work_chunks(prog, &constraints);
         // Buffers of their own only where the evaluations can split.
-        let scratch: Vec<Scratch> = match split {
+        let scratch: Vec<Scratch> = match chunks {
             Some(_) => constraints
                 .iter()
                 .map(|slot| Scratch::new(lengths(slot)))
@@ -644,7 +692,7 @@ impl<'p> Assembly<'p> {
             constraints,
             scratch,
             shared,
-            split,
+            chunks,
             last: [Duration::ZERO; 7],
             threshold: PARALLEL_MIN_TIME,
             x_local: vec![0.0; max_in],
@@ -664,7 +712,7 @@ impl<'p> Assembly<'p> {
     /// threads (module docs, "Evaluation on two threads"); they are when
     /// they take long enough.
     pub fn evaluates_on_two_threads(&self) -> bool {
-        self.split.is_some()
+        self.chunks.is_some()
     }
 
     /// Sets the sequential duration from which a constraint evaluation is
@@ -676,11 +724,10 @@ impl<'p> Assembly<'p> {
         self
     }
 
-    /// Where the next constraint evaluation of `kind` (values, Jacobian or
-    /// Hessian) splits the slots, if it does.
-    fn split_for(&self, kind: Kind) -> Option<usize> {
-        self.split
-            .filter(|_| self.last[kind.index()] >= self.threshold)
+    /// True when the next constraint evaluation of `kind` is shared by
+    /// two threads.
+    fn shared_pass(&self, kind: Kind) -> bool {
+        self.chunks.is_some() && self.last[kind.index()] >= self.threshold
     }
 
     /// Number of Jacobian nonzeros.
@@ -900,7 +947,7 @@ impl<'p> Assembly<'p> {
         eval: impl Fn(&ConstraintSlot, &mut Scratch) -> Result<(), EvalFailure> + Sync,
         mut add: impl FnMut(&ConstraintSlot, &Scratch),
     ) -> Result<(), EvalFailure> {
-        match self.split_for(kind) {
+        match self.chunks.as_deref().filter(|_| self.shared_pass(kind)) {
             None => {
                 let started = Instant::now();
                 for slot in &self.constraints {
@@ -909,9 +956,9 @@ impl<'p> Assembly<'p> {
                 }
                 self.last[kind.index()] = started.elapsed();
             }
-            Some(half) => {
+            Some(bounds) => {
                 self.last[kind.index()] =
-                    for_each_slot(half, &self.constraints, &mut self.scratch, |slot, sc| {
+                    for_each_slot(bounds, &self.constraints, &mut self.scratch, |slot, sc| {
                         sc.failure = eval(slot, sc).err();
                     });
                 first_failure(&mut self.scratch)?;

@@ -75,6 +75,7 @@
 pub mod assembly;
 pub mod derivative_check;
 mod error;
+mod eval_thread;
 mod evaluator;
 mod program;
 mod result;

@@ -105,12 +105,12 @@ fn point(n: usize) -> Vec<f64> {
     (0..n).map(|i| 0.3 * (i as f64 * 1.7).cos()).collect()
 }
 
-/// Whether rayon's pool has two threads or more here (its default: one
-/// per core, unless `RAYON_NUM_THREADS` says otherwise).
+/// Whether the evaluations may use two threads here: two cores or more,
+/// unless `RAYON_NUM_THREADS` (0: one per core) says otherwise.
 fn pool_has_two_threads() -> bool {
-    match std::env::var("RAYON_NUM_THREADS") {
-        Ok(v) => v.parse::<usize>().is_ok_and(|t| t >= 2),
-        Err(_) => std::thread::available_parallelism().is_ok_and(|p| p.get() >= 2),
+    match std::env::var("RAYON_NUM_THREADS").map(|v| v.trim().parse::<usize>()) {
+        Ok(Ok(t)) if t > 0 => t >= 2,
+        _ => std::thread::available_parallelism().is_ok_and(|p| p.get() >= 2),
     }
 }
 
@@ -149,8 +149,8 @@ fn two_threads_give_the_sequential_values_bitwise() {
 
 #[test]
 fn the_first_failing_binding_is_reported_as_sequentially() {
-    // Failing bindings in both halves of the split: the first one, in
-    // binding order, is named.
+    // Failing bindings in different chunks: the first one, in binding
+    // order, is named.
     for parallel in [true, false] {
         let prog = program(parallel, &[150, 12, 90]);
         let mut asm = Assembly::new(&prog).with_parallel_threshold(Duration::ZERO);
@@ -165,8 +165,8 @@ fn the_first_failing_binding_is_reported_as_sequentially() {
 }
 
 #[test]
-fn a_panic_on_the_pool_thread_is_caught_and_named() {
-    // Window 150 is in the pool thread's half.
+fn a_panic_in_a_shared_evaluation_is_caught_and_named() {
+    // Window 150 is in the last chunk, which either thread may take.
     let prog = program_failing(true, &[150], true);
     let mut asm = Assembly::new(&prog).with_parallel_threshold(Duration::ZERO);
     let x = vec![0.9; asm.n];

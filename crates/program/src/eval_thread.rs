@@ -1,0 +1,130 @@
+//! The second thread of the constraint evaluations that two threads share
+//! ([`crate::assembly`], "Evaluation on two threads").
+//!
+//! A job handed to a sleeping thread starts late: on this project's 2-core
+//! KVM guest the idle virtual CPU halts, and waking it takes tens of
+//! microseconds, sometimes milliseconds, more than many evaluations take
+//! (on drone the evaluations handed to rayon's sleeping pool took 51 ms in
+//! all against 45 ms on one thread, docs/benchmarks.md). So the shared
+//! evaluations have a pool of one thread of their own ([`pool`]) that
+//! stays awake between them: each hand-over ([`handing_over`]) starts a
+//! *poller* on it unless one runs; the poller runs the jobs handed over
+//! (`rayon::yield_now`), yields its core to the operating system between
+//! polls, and returns after [`IDLE_LIMIT`] without a hand-over. Within a
+//! solve the gaps between evaluations (the factorization, the line
+//! search's vector work) are far shorter, so only the first evaluation
+//! after a pause waits for the thread to wake up.
+//!
+//! The poller only decides how soon the thread takes a job: a job handed
+//! over while none runs still runs, and the results never depend on which
+//! thread computed them.
+
+use rayon::{ThreadPool, ThreadPoolBuilder, Yield};
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// How long the poller goes on polling after the last hand-over.
+pub const IDLE_LIMIT: Duration = Duration::from_millis(5);
+
+/// The evaluations' pool (`None` if its thread could not be started: the
+/// evaluations then stay on the calling thread).
+static POOL: OnceLock<Option<ThreadPool>> = OnceLock::new();
+/// The origin of [`LAST`].
+static EPOCH: OnceLock<Instant> = OnceLock::new();
+/// Nanoseconds from [`EPOCH`] to the last hand-over.
+static LAST: AtomicU64 = AtomicU64::new(0);
+/// True while a poller runs (or is about to).
+static POLLING: AtomicBool = AtomicBool::new(false);
+
+/// The one-thread pool of the shared evaluations.
+pub(crate) fn pool() -> Option<&'static ThreadPool> {
+    POOL.get_or_init(|| {
+        ThreadPoolBuilder::new()
+            .num_threads(1)
+            .thread_name(|_| "mott-eval".to_owned())
+            .build()
+            .ok()
+    })
+    .as_ref()
+}
+
+/// True when the evaluations may use a second thread: `RAYON_NUM_THREADS`
+/// is 2 or more, or it is unset (or 0, rayon's "one per core") and the
+/// machine has two cores or more (read once).
+pub(crate) fn two_cores() -> bool {
+    static TWO: OnceLock<bool> = OnceLock::new();
+    *TWO.get_or_init(|| {
+        match std::env::var("RAYON_NUM_THREADS").map(|v| v.trim().parse::<usize>()) {
+            Ok(Ok(t)) if t > 0 => t >= 2,
+            _ => std::thread::available_parallelism().is_ok_and(|p| p.get() >= 2),
+        }
+    })
+}
+
+/// Nanoseconds since [`EPOCH`].
+fn now() -> u64 {
+    let epoch = *EPOCH.get_or_init(Instant::now);
+    u64::try_from(epoch.elapsed().as_nanos()).unwrap_or(u64::MAX)
+}
+
+/// To be called before a job is handed to `pool`: keeps (or starts) the
+/// poller.
+pub(crate) fn handing_over(pool: &ThreadPool) {
+    LAST.store(now(), Ordering::SeqCst);
+    if !POLLING.swap(true, Ordering::SeqCst) {
+        pool.spawn(poll);
+    }
+}
+
+/// True while the last hand-over is more recent than [`IDLE_LIMIT`].
+fn recent() -> bool {
+    let limit = u64::try_from(IDLE_LIMIT.as_nanos()).unwrap_or(u64::MAX);
+    now().saturating_sub(LAST.load(Ordering::SeqCst)) < limit
+}
+
+/// The poller. A hand-over that comes while it stops (after its last
+/// check, before it clears [`POLLING`]) found the flag set and started no
+/// other, so it checks once more after clearing it.
+fn poll() {
+    loop {
+        while recent() {
+            if rayon::yield_now() != Some(Yield::Executed) {
+                std::thread::yield_now();
+            }
+        }
+        POLLING.store(false, Ordering::SeqCst);
+        if !recent() || POLLING.swap(true, Ordering::SeqCst) {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A job handed over runs, whether a poller runs or not, and the poller
+    /// stops once idle.
+    #[test]
+    fn jobs_run_and_the_poller_stops() {
+        let pool = pool().expect("a thread");
+        let run = |hand_over: bool| {
+            let mut hit = false;
+            if hand_over {
+                handing_over(pool);
+            }
+            pool.in_place_scope(|s| s.spawn(|_| hit = true));
+            hit
+        };
+        assert!(run(false));
+        assert!(run(true));
+        assert!(run(true));
+        let stopped = (0..200).any(|_| {
+            std::thread::sleep(IDLE_LIMIT);
+            !POLLING.load(Ordering::SeqCst)
+        });
+        assert!(stopped, "the poller still runs 200 idle limits later");
+        assert!(run(true));
+    }
+}
