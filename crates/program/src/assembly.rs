@@ -272,6 +272,10 @@ fn for_each_slot(
             let Some(chunk) = chunks.get(i) else {
                 break;
             };
+            // Counted as finished even if `each` unwinds (the evaluators'
+            // panics are caught inside it, but a bug here must not leave
+            // the other thread waiting forever: the scope re-raises it).
+            let _finished = Finished(&finished);
             let t = Instant::now();
             let taken = chunk.lock().unwrap_or_else(|e| e.into_inner()).take();
             if let Some((chunk, chunk_sc)) = taken {
@@ -281,7 +285,6 @@ fn for_each_slot(
             }
             let dt = u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX);
             busy.fetch_add(dt, Ordering::Relaxed);
-            finished.fetch_add(1, Ordering::Release);
         }
     };
     crate::eval_thread::handing_over(pool);
@@ -297,6 +300,15 @@ fn for_each_slot(
         }
     });
     Duration::from_nanos(busy.load(Ordering::Relaxed))
+}
+
+/// Adds one to a count of finished chunks when dropped.
+struct Finished<'a>(&'a AtomicUsize);
+
+impl Drop for Finished<'_> {
+    fn drop(&mut self) {
+        self.0.fetch_add(1, Ordering::Release);
+    }
 }
 
 /// The evaluator of a constraint slot with auxiliary unknowns.
@@ -1150,5 +1162,70 @@ impl<'p> Assembly<'p> {
             .iter()
             .find(|s| s.binding == index)
             .map(|s| s.row_offset..s.row_offset + s.rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn slots(n: usize) -> (Vec<ConstraintSlot>, Vec<Scratch>) {
+        let slots = (0..n)
+            .map(|k| ConstraintSlot {
+                binding: k,
+                row_offset: k,
+                rows: 1,
+                jac_map: Vec::new(),
+                hess_map: Vec::new(),
+                auxiliary: Vec::new(),
+            })
+            .collect();
+        (slots, (0..n).map(|_| Scratch::new((1, 1, 1))).collect())
+    }
+
+    /// Every slot is visited once, whichever thread takes its chunk.
+    #[test]
+    fn every_slot_is_evaluated_once() {
+        let (slots, mut scratch) = slots(37);
+        let bounds = [0, 5, 17, 30, 37];
+        for _ in 0..50 {
+            for_each_slot(&bounds, &slots, &mut scratch, |slot, sc| {
+                sc.out[0] += slot.binding as f64 + 1.0;
+            });
+        }
+        for (k, sc) in scratch.iter().enumerate() {
+            assert_eq!(sc.out[0], 50.0 * (k as f64 + 1.0));
+        }
+    }
+
+    /// A panic that escapes the closure on the second thread (the
+    /// evaluators' own are caught inside it) reaches the caller instead of
+    /// leaving it waiting for the chunk that never finished.
+    #[test]
+    fn a_panic_on_the_second_thread_reaches_the_caller() {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let (slots, mut scratch) = slots(8);
+            let bounds = [0, 2, 4, 6, 8];
+            // Slow chunks, so that the second thread takes some; until it
+            // has once.
+            for _ in 0..20 {
+                let r = catch_unwind(AssertUnwindSafe(|| {
+                    for_each_slot(&bounds, &slots, &mut scratch, |_, _| {
+                        std::thread::sleep(Duration::from_millis(2));
+                        assert!(rayon::current_thread_index().is_none(), "a bug");
+                    })
+                }));
+                if r.is_err() {
+                    let _ = tx.send(true);
+                    return;
+                }
+            }
+            let _ = tx.send(false);
+        });
+        let seen = rx
+            .recv_timeout(Duration::from_secs(30))
+            .expect("the caller still waits for a chunk that panicked");
+        assert!(seen, "the second thread took no chunk in 20 evaluations");
     }
 }
