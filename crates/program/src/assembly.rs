@@ -36,9 +36,9 @@
 //! evaluation of the same kind took, sequentially, at least
 //! [`PARALLEL_MIN_TIME`] (for a shared one: the sum of its chunks'
 //! times). The second thread is kept awake between evaluations
-//! ([`crate::eval_thread`]): woken from sleep it would start tens of
-//! microseconds late. Costs are evaluated sequentially (a trajectory's
-//! are few and linear or quadratic).
+//! (`crates/program/src/eval_thread.rs`): woken from sleep it would
+//! start tens of microseconds late. Costs are evaluated sequentially (a
+//! trajectory's are few and linear or quadratic).
 //!
 //! # Auxiliary unknowns
 //!

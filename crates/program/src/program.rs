@@ -608,13 +608,14 @@ impl MathematicalProgram {
     }
 
     /// Lets the solvers evaluate the constraint bindings on two threads
-    /// (the default: `true`): the calling thread and one of rayon's pool.
-    /// The values are bitwise those of a sequential evaluation (each
-    /// binding writes its own buffer and the global sums are taken in
-    /// binding order), so this changes speed only. Programs with little
-    /// work per evaluation are evaluated sequentially anyway (see
-    /// [`crate::assembly`]); so is every program when rayon's pool has one
-    /// thread (`RAYON_NUM_THREADS=1`).
+    /// (the default: `true`): the calling thread and the evaluations' own
+    /// second thread, shared by every solve of the process and kept awake
+    /// while evaluations are handed to it. The values are bitwise those of
+    /// a sequential evaluation (each binding writes its own buffer and the
+    /// global sums are taken in binding order), so this changes speed
+    /// only. Programs with little work per evaluation are evaluated
+    /// sequentially anyway (see [`crate::assembly`]); so is every program
+    /// on a one-core machine or with `RAYON_NUM_THREADS=1`.
     pub fn set_parallel_evaluation(&mut self, on: bool) {
         self.parallel_evaluation = on;
     }
