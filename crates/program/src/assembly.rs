@@ -736,12 +736,6 @@ impl<'p> Assembly<'p> {
         self
     }
 
-    /// True when the next constraint evaluation of `kind` is shared by
-    /// two threads.
-    fn shared_pass(&self, kind: Kind) -> bool {
-        self.chunks.is_some() && self.last[kind.index()] >= self.threshold
-    }
-
     /// Number of Jacobian nonzeros.
     pub fn jac_nnz(&self) -> usize {
         self.jac_rows.len()
@@ -959,7 +953,10 @@ impl<'p> Assembly<'p> {
         eval: impl Fn(&ConstraintSlot, &mut Scratch) -> Result<(), EvalFailure> + Sync,
         mut add: impl FnMut(&ConstraintSlot, &Scratch),
     ) -> Result<(), EvalFailure> {
-        match self.chunks.as_deref().filter(|_| self.shared_pass(kind)) {
+        // Shared by two threads when the last one of its kind took long
+        // enough (module docs).
+        let long = self.last[kind.index()] >= self.threshold;
+        match self.chunks.as_deref().filter(|_| long) {
             None => {
                 let started = Instant::now();
                 for slot in &self.constraints {
