@@ -58,6 +58,35 @@ fn freebody_is_solved_safely() {
     assert!(o.report.cost > 20.84, "{}", o.report.cost);
 }
 
+/// The two free boxes of freebody overlap on the straight line at its
+/// fastest timing on three segments; with a sub-knot at the middle of each
+/// from the start (`SafeSettings::crossing_subknots`, the default) the
+/// first solve is certified. Without them it leaves those segments
+/// overlapping and a repair round adds sub-knots there.
+#[test]
+fn crossing_sub_knots_certify_freebody_in_one_solve() {
+    let scene = load_scene("freebody").unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+    assert_eq!(o.report.rounds, 1);
+    assert!(o.report.outer_sets);
+    let fast = scene.fastest_straight_line();
+    let overlaps = |t: usize| scene.exact_clearances(&fast[t]).unwrap()[0] < 0.0;
+    let expected: Vec<usize> = (0..scene.knots - 1)
+        .filter(|&t| overlaps(t) || overlaps(t + 1))
+        .collect();
+    assert_eq!(expected.len(), 3, "{expected:?}");
+    let segments: Vec<usize> = o.subknots.iter().map(|k| k.segment).collect();
+    assert_eq!(segments, expected);
+    assert!(o.subknots.iter().all(|k| k.s == 0.5 && k.pair == 0));
+    let mut off = SolveOptions::default();
+    off.safe_settings.crossing_subknots = false;
+    let o = run(&scene, &off);
+    check_safe(&o, &scene);
+    assert_eq!(o.report.rounds, 2);
+    assert!(o.subknots.iter().any(|k| k.s != 0.5));
+}
+
 /// With convexified Hessians (`SolveOptions::convexify`) freebody is
 /// certified as well, in fewer iterations than by default (36 against 47
 /// when this was written: its first round's indefinite Hessians no longer
@@ -462,12 +491,15 @@ fn a_failed_continuation_is_retried_without_it() {
 
 /// The iteration limit of the hard repair rounds applies to them only:
 /// freebody's first solve (elastic, 32 iterations) keeps the solver's
-/// limit; its repair round (hard, 17 iterations by default) stops at a
-/// limit of 5 and is solved again elastic from the first solve's
-/// trajectory.
+/// limit; its repair round (hard, 17 iterations) stops at a limit of 5
+/// and is solved again elastic from the first solve's trajectory. (Without
+/// the crossing sub-knots, which by default make the first solve
+/// certified, so that there is no repair round.)
 #[test]
 fn hard_repair_rounds_have_their_own_iteration_limit() {
     let scene = load_scene("freebody").unwrap();
+    let mut base = SolveOptions::default();
+    base.safe_settings.crossing_subknots = false;
     let per_round = |o: &SolveOutcome| {
         let rounds = o.report.rounds;
         (0..rounds)
@@ -477,8 +509,8 @@ fn hard_repair_rounds_have_their_own_iteration_limit() {
             })
             .collect::<Vec<usize>>()
     };
-    let default = run(&scene, &SolveOptions::default());
-    let mut capped = SolveOptions::default();
+    let default = run(&scene, &base);
+    let mut capped = base.clone();
     capped.safe_settings.hard_round_max_iter = Some(5);
     let low = run(&scene, &capped);
     let (d, l) = (per_round(&default), per_round(&low));
@@ -492,7 +524,7 @@ fn hard_repair_rounds_have_their_own_iteration_limit() {
     // with the unknowns stepped linearly (where the limit never applies).
     capped.safe_settings.hard_round_max_iter = None;
     assert_eq!(per_round(&run(&scene, &capped)), d);
-    let mut linear = SolveOptions::default();
+    let mut linear = base.clone();
     linear.interior_point.solve_auxiliary = false;
     linear.safe_settings.hard_round_max_iter = Some(5);
     let linear_rounds = per_round(&run(&scene, &linear));
@@ -580,9 +612,11 @@ fn a_failed_retry_reports_both_attempts() {
     assert_eq!(r.rounds, 3);
     assert_eq!(r.convergence.len(), r.iterations + r.rounds);
     // By default freebody gets outer sets: one round with them, one with
-    // inner sets, then the curvature stage and one round (inner).
+    // inner sets, then the curvature stage and one round (inner). (The
+    // crossing sub-knots would certify the round with outer sets.)
     let mut auto = SolveOptions::default();
     auto.safe_settings.max_rounds = 1;
+    auto.safe_settings.crossing_subknots = false;
     let r = run(&scene, &auto).report;
     assert!(!r.success && r.outer_sets);
     let failure = r.failure.as_deref().unwrap_or("");

@@ -142,6 +142,12 @@ pub struct SolveArgs {
     /// (the rule before 2026-12-16).
     #[arg(long)]
     pub active_start_only: bool,
+    /// In safe mode with outer sets, do not give a pair of two free bodies
+    /// sub-knots from the first solve on at the middle of the segments
+    /// where the two overlap on the straight line at its fastest timing
+    /// (the repair rounds add them where the solves need them)
+    #[arg(long)]
+    pub no_crossing_subknots: bool,
     /// With `mott` or `mott-bilevel` and the interior-point backend: on an
     /// iteration whose exact Hessian has the wrong inertia, remove the
     /// negative curvature of each pair's reduced Hessian instead of
@@ -241,6 +247,7 @@ impl SolveArgs {
         options.interior_point.solve_auxiliary = !self.no_auxiliary_solve;
         options.safe_settings.active_set = self.active_distance;
         options.safe_settings.active_fastest_timing = !self.active_start_only;
+        options.safe_settings.crossing_subknots = !self.no_crossing_subknots;
         options.cold_mu = self.cold_mu;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {

@@ -153,6 +153,22 @@ pub struct SafeSettings {
     /// repair rounds take longer (`dcol` on the bookshelf: 4286
     /// iterations in 10 solves).
     pub hard_round_max_iter: Option<usize>,
+    /// With outer sets, a pair of two free bodies gets a sub-knot at the
+    /// middle of every segment where the two overlap on the straight line
+    /// at its fastest timing ([`Scene::fastest_straight_line`]), from the
+    /// first solve on (on by default; `--no-crossing-subknots` turns it
+    /// off). Two free bodies that swap places cross where both move at
+    /// their limits, up to twice a limit apart per step, and the first
+    /// solve keeps only the knots apart: on the freebody scene it took 32
+    /// iterations and left the segments of the crossing 5 cm deep, and a
+    /// repair round added 9 sub-knots there (17 more iterations); with
+    /// these 3 sub-knots the first solve is certified (32 iterations, one
+    /// solve). A body against a static one, or a robot's links, pass where
+    /// the optimizer goes round the obstacle, not where the straight line
+    /// crosses it: there such sub-knots made the program larger without
+    /// saving the repair round (drone, dual_arm: `docs/trajectory.md`,
+    /// "Crossing sub-knots").
+    pub crossing_subknots: bool,
 }
 
 /// Which pairs the safe mode constrains at which knots
@@ -242,6 +258,7 @@ impl Default for SafeSettings {
             active_set: ActiveSet::Auto,
             active_fastest_timing: true,
             hard_round_max_iter: Some(300),
+            crossing_subknots: true,
         }
     }
 }
@@ -1025,7 +1042,11 @@ fn attempt(
             },
         )
     };
-    let mut subknots: Vec<SubKnot> = Vec::new();
+    let mut subknots: Vec<SubKnot> = if outer && options.safe && ss.crossing_subknots {
+        crossing_subknots(scene, base)?
+    } else {
+        Vec::new()
+    };
     let mut seen = vec![vec![0.0; t_len.saturating_sub(1)]; np];
     let mut tp = build(&margins, guess.as_deref(), &subknots)?;
     // The first solve with the scene's bodies has the continuation's
@@ -1338,6 +1359,42 @@ fn active_pairs(
             .map(|p| clearance.iter().map(|c| c[p] < d).collect())
             .collect(),
     ))
+}
+
+/// The sub-knots of [`SafeSettings::crossing_subknots`]: for every pair of
+/// two free bodies, one at the middle (`s = 0.5`) of each segment where the
+/// pair overlaps at either end on the straight line at its fastest timing,
+/// with margin `margin`.
+fn crossing_subknots(scene: &Scene, margin: f64) -> Result<Vec<SubKnot>, TrajoptError> {
+    let free = |b: usize| scene.bodies[b].kind == BodyKind::Free;
+    let crossing: Vec<usize> = (0..scene.pairs.len())
+        .filter(|&p| free(scene.pairs[p].0) && free(scene.pairs[p].1))
+        .collect();
+    if crossing.is_empty() {
+        return Ok(Vec::new());
+    }
+    let overlap = scene
+        .fastest_straight_line()
+        .iter()
+        .map(|q| {
+            let c = scene.exact_clearances(q)?;
+            Ok(crossing.iter().map(|&p| c[p] < 0.0).collect::<Vec<bool>>())
+        })
+        .collect::<Result<Vec<_>, TrajoptError>>()?;
+    let mut subknots = Vec::new();
+    for (k, &pair) in crossing.iter().enumerate() {
+        for (segment, ends) in overlap.windows(2).enumerate() {
+            if ends[0][k] || ends[1][k] {
+                subknots.push(SubKnot {
+                    segment,
+                    s: 0.5,
+                    pair,
+                    margin,
+                });
+            }
+        }
+    }
+    Ok(subknots)
 }
 
 /// A round that solved, with what the report needs of it.
@@ -1904,5 +1961,41 @@ mod tests {
         let mut subknots = vec![SubKnot { s: 0.5, ..old }];
         repaired(true, &mut subknots);
         assert_eq!(fractions(&subknots, 3), vec![0.5]);
+    }
+
+    #[test]
+    fn crossing_sub_knots_are_for_pairs_of_free_bodies_only() {
+        // Two boxes swap places along x (they overlap mid-way on the
+        // straight line at its fastest timing); `a` also passes through
+        // a static slab, which gets none.
+        let text = r#"{
+          "format": 1, "name": "crossing", "knots": 11, "rho": 3,
+          "limits": {"dlin": 0.25, "dang": 0.2},
+          "bodies": [
+            {"name": "a", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+             "start": [-1, 0, 0, 0, 0, 0], "goal": [1, 0, 0, 0, 0, 0]},
+            {"name": "b", "kind": "free", "shape": {"box": [0.1, 0.1, 0.1]},
+             "start": [1, 0.05, 0, 0, 0, 0], "goal": [-1, 0.05, 0, 0, 0, 0]},
+            {"name": "slab", "kind": "static", "shape": {"box": [0.05, 0.5, 0.5]},
+             "pose": [0.5, 0, 0.2, 0, 0, 0]}
+          ],
+          "pairs": [["a", "b"], ["a", "slab"]]
+        }"#;
+        let scene = crate::scene::SceneLoader::new()
+            .load_str(text, "<string>", None)
+            .unwrap();
+        let fast = scene.fastest_straight_line();
+        // 2 m in 8 steps: the boxes overlap at knot 4 only (both at x = 0).
+        let overlapping: Vec<usize> = (0..scene.knots)
+            .filter(|&t| scene.exact_clearances(&fast[t]).unwrap()[0] < 0.0)
+            .collect();
+        assert_eq!(overlapping, vec![4]);
+        assert!(scene.exact_clearances(&fast[6]).unwrap()[1] < 0.0);
+        let subknots = crossing_subknots(&scene, 2e-3).unwrap();
+        let segments: Vec<usize> = subknots.iter().map(|k| k.segment).collect();
+        assert_eq!(segments, vec![3, 4]);
+        for k in &subknots {
+            assert_eq!((k.pair, k.s, k.margin), (0, 0.5, 2e-3));
+        }
     }
 }
