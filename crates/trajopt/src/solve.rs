@@ -1629,6 +1629,21 @@ fn repair(
                     subknots.push(new_subknot(t, deepest));
                     added = true;
                 }
+                // With outer sets a segment whose sub-knots do not spread
+                // over it (a crossing sub-knot alone at its middle) gets the
+                // spread as well, as a segment repaired for the first time
+                // does (measured on a variant of freebody with a third box:
+                // with its one sub-knot at 0.5 the segment stayed 8 mm deep
+                // for two more rounds).
+                if outer {
+                    for &f in SPREAD.iter() {
+                        let near = |k: &SubKnot| on_segment(k, t) && (k.s - f).abs() < 0.1;
+                        if !subknots.iter().any(near) {
+                            subknots.push(new_subknot(t, f));
+                            added = true;
+                        }
+                    }
+                }
             }
         }
     }
@@ -1941,8 +1956,9 @@ mod tests {
     #[test]
     fn outer_sets_add_a_sub_knot_at_an_uncovered_deepest_point() {
         // The overlapping segment has one sub-knot, at 0.8: with outer
-        // sets its margin grows and the deepest point (0.45) gets one; with
-        // inner sets only the margin grows.
+        // sets its margin grows, the deepest point (0.45) gets one, and so
+        // does the one fraction of the spread that neither covers (0.25);
+        // with inner sets only the margin grows.
         let old = SubKnot {
             segment: 3,
             s: 0.8,
@@ -1953,14 +1969,44 @@ mod tests {
             let mut subknots = vec![old];
             repaired(outer, &mut subknots);
             let on_3 = fractions(&subknots, 3);
-            assert_eq!(on_3, if outer { vec![0.45, 0.8] } else { vec![0.8] });
+            let expected = if outer {
+                vec![0.25, 0.45, 0.8]
+            } else {
+                vec![0.8]
+            };
+            assert_eq!(on_3, expected);
             let grown = subknots.iter().find(|k| k.segment == 3 && k.s == 0.8);
             assert!(grown.is_some_and(|k| k.margin > old.margin));
         }
         // A sub-knot within 0.1 of the deepest point covers it.
-        let mut subknots = vec![SubKnot { s: 0.5, ..old }];
+        let mut subknots = vec![SubKnot { s: 0.45, ..old }];
         repaired(true, &mut subknots);
+        assert_eq!(fractions(&subknots, 3), vec![0.25, 0.45, 0.75]);
+    }
+
+    #[test]
+    fn a_crossing_sub_knot_alone_gets_the_spread_with_outer_sets() {
+        // A crossing sub-knot at the middle of the overlapping segment:
+        // it covers the deepest point (0.45), so the segment gets the rest
+        // of the spread; a segment that has it already gets nothing more.
+        let crossing = SubKnot {
+            segment: 3,
+            s: 0.5,
+            pair: 0,
+            margin: 1e-3,
+        };
+        let mut subknots = vec![crossing];
+        assert!(repaired(true, &mut subknots));
+        assert_eq!(fractions(&subknots, 3), SPREAD.to_vec());
+        let spread: Vec<SubKnot> = SPREAD.iter().map(|&s| SubKnot { s, ..crossing }).collect();
+        let mut subknots = spread.clone();
+        repaired(true, &mut subknots);
+        assert_eq!(fractions(&subknots, 3), SPREAD.to_vec());
+        // Inner sets: only the margin grows.
+        let mut subknots = vec![crossing];
+        repaired(false, &mut subknots);
         assert_eq!(fractions(&subknots, 3), vec![0.5]);
+        assert!(subknots[0].margin > crossing.margin);
     }
 
     #[test]
