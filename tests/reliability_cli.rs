@@ -226,11 +226,24 @@ fn other_commands_on_bad_input() {
         &["--joint-spread must be >= 0, got NaN"],
     );
     fails_with(
+        &["sweep", "--shift", "-0.1"],
+        &["--shift must be >= 0, got -0.1"],
+    );
+    fails_with(
         &["bench", "freebody", "--runs", "0"],
         &["--runs must be at least 1"],
     );
     // An empty sweep runs and says so.
-    let o = mott(&["sweep", "--drone", "0", "--dual-arm", "0", "--json"]);
+    let o = mott(&[
+        "sweep",
+        "--freebody",
+        "0",
+        "--drone",
+        "0",
+        "--dual-arm",
+        "0",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["summaries"], serde_json::json!([]));

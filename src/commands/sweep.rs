@@ -2,12 +2,19 @@
 //! variants solved in safe mode with the default method.
 //!
 //! ```text
-//! mott sweep [--drone N] [--dual-arm M] [--seed S] [--radius R] [--joint-spread D]
+//! mott sweep [--freebody K] [--drone N] [--dual-arm M] [--seed S] [--radius R]
+//!            [--shift F] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
 //!            [--active-distance D|all|auto] [--active-start-only]
+//!            [--no-crossing-subknots]
 //!            [--sets inner|outer|auto] [--convexify]
 //! ```
 //!
+//! - `--freebody K` (default 20): variants of the bundled freebody scene,
+//!   the start and the goal of each of its two boxes moved by a random
+//!   vector of length at most `F` (default 0.15 m, uniform in the ball):
+//!   two free bodies crossing, where the safe mode's crossing sub-knots
+//!   apply (`SafeSettings::crossing_subknots`).
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
 //!   obstacle moved by a random vector of length at most `R` (default
 //!   0.3 m, uniform in the ball).
@@ -46,6 +53,9 @@ use serde::Serialize;
 /// Arguments of `mott sweep`.
 #[derive(clap::Args)]
 pub struct Args {
+    /// Number of freebody-scene variants (starts and goals moved).
+    #[arg(long, default_value_t = 20)]
+    pub freebody: usize,
     /// Number of drone-scene variants (obstacles moved).
     #[arg(long, default_value_t = 100)]
     pub drone: usize,
@@ -58,6 +68,9 @@ pub struct Args {
     /// Largest obstacle displacement of a drone variant (m).
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub radius: f64,
+    /// Largest displacement of a start or a goal of a freebody variant (m).
+    #[arg(long, default_value_t = 0.15, allow_hyphen_values = true)]
+    pub shift: f64,
     /// Largest change of a goal joint value of a dual-arm variant (rad).
     #[arg(
         long = "joint-spread",
@@ -87,6 +100,9 @@ pub struct Args {
     /// --active-start-only`.
     #[arg(long)]
     pub active_start_only: bool,
+    /// No crossing sub-knots, as `mott solve --no-crossing-subknots`.
+    #[arg(long)]
+    pub no_crossing_subknots: bool,
     /// The smoothed sets, as `mott solve --sets`: `inner`, `outer` or
     /// `auto` (the default).
     #[arg(long, value_name = "inner|outer|auto", default_value = "auto")]
@@ -127,13 +143,14 @@ impl Rng {
 /// One solved (or failed) variant.
 #[derive(Debug, Clone, Serialize)]
 pub struct VariantResult {
-    /// `drone` or `dual_arm`.
+    /// `freebody`, `drone` or `dual_arm`.
     pub family: &'static str,
     /// Index in the family.
     pub index: usize,
     /// Draws refused by the loader before this one.
     pub refused_draws: usize,
-    /// What was changed: obstacle displacements (m) or goal changes (rad).
+    /// What was changed: start and goal or obstacle displacements (m), or
+    /// goal changes (rad).
     pub perturbation: Vec<(String, Vec<f64>)>,
     /// Whether the straight line from start to goal collides at a knot
     /// (false: the variant is easy).
@@ -157,7 +174,7 @@ pub struct VariantResult {
 /// A family's figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// `drone` or `dual_arm`.
+    /// `freebody`, `drone` or `dual_arm`.
     pub family: &'static str,
     /// Variants asked for.
     pub variants: usize,
@@ -207,24 +224,44 @@ type Draw = (
 fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw, String> {
     let text = mott::bundled::scene(family).ok_or_else(|| format!("no bundled {family}"))?;
     let base = SceneFile::parse(text, family).map_err(|e| e.to_string())?;
-    let salt = if family == "drone" { 1 } else { 2 };
+    let salt = match family {
+        "drone" => 1,
+        "dual_arm" => 2,
+        _ => 3,
+    };
     let mut rng = Rng::for_variant(args.seed, salt, index);
+    // Uniform in the ball of radius `r`.
+    let ball = |rng: &mut Rng, r: f64| loop {
+        let d = [rng.symmetric(), rng.symmetric(), rng.symmetric()];
+        if d.iter().map(|v| v * v).sum::<f64>() <= 1.0 {
+            break d.map(|v| v * r);
+        }
+    };
     let loader = super::scenes::loader();
     let mut refused = Vec::new();
     for _ in 0..MAX_DRAWS {
         let mut file = base.clone();
         let mut changes = Vec::new();
-        if family == "drone" {
+        if family == "freebody" {
+            for body in &mut file.bodies {
+                let name = body.name.clone();
+                for (end, q) in [("start", &mut body.start), ("goal", &mut body.goal)] {
+                    let Some(q) = q.as_mut() else {
+                        continue;
+                    };
+                    let d = ball(&mut rng, args.shift);
+                    for k in 0..3 {
+                        q[k] += d[k];
+                    }
+                    changes.push((format!("{name}.{end}"), d.to_vec()));
+                }
+            }
+        } else if family == "drone" {
             for body in &mut file.bodies {
                 let Some(pose) = body.pose.as_mut() else {
                     continue;
                 };
-                let d = loop {
-                    let d = [rng.symmetric(), rng.symmetric(), rng.symmetric()];
-                    if d.iter().map(|v| v * v).sum::<f64>() <= 1.0 {
-                        break d.map(|v| v * args.radius);
-                    }
-                };
+                let d = ball(&mut rng, args.radius);
                 for k in 0..3 {
                     pose[k] += d[k];
                 }
@@ -311,6 +348,7 @@ fn run_variant(
     };
     options.safe_settings.active_set = args.active_distance;
     options.safe_settings.active_fastest_timing = !args.active_start_only;
+    options.safe_settings.crossing_subknots = !args.no_crossing_subknots;
     options.sets = args.sets;
     options.convexify = args.convexify;
     match solve(&scene, &options, &mut |_| {}) {
@@ -402,10 +440,17 @@ pub fn run(args: Args) -> CmdResult {
     if !(args.radius.is_finite() && args.radius >= 0.0) {
         return Err(format!("--radius must be >= 0, got {}", args.radius).into());
     }
+    if !(args.shift.is_finite() && args.shift >= 0.0) {
+        return Err(format!("--shift must be >= 0, got {}", args.shift).into());
+    }
     if !(args.joint_spread.is_finite() && args.joint_spread >= 0.0) {
         return Err(format!("--joint-spread must be >= 0, got {}", args.joint_spread).into());
     }
-    let families: [(&'static str, usize); 2] = [("drone", args.drone), ("dual_arm", args.dual_arm)];
+    let families: [(&'static str, usize); 3] = [
+        ("freebody", args.freebody),
+        ("drone", args.drone),
+        ("dual_arm", args.dual_arm),
+    ];
     let total: usize = families.iter().map(|f| f.1).sum();
     let bar = BatchProgress::new(total as u64, "sweep", args.quiet || args.json);
     let mut all = Vec::new();
@@ -440,6 +485,7 @@ pub fn run(args: Args) -> CmdResult {
         let out = serde_json::json!({
             "seed": args.seed,
             "radius_m": args.radius,
+            "shift_m": args.shift,
             "joint_spread_rad": args.joint_spread,
             "summaries": summaries,
             "variants": all,
@@ -448,8 +494,9 @@ pub fn run(args: Args) -> CmdResult {
         return Ok(());
     }
     outln!(
-        "mott sweep: seed {}, drone obstacles moved <= {} m, dual-arm goal joints moved <= {} rad; safe mode, method mott",
+        "mott sweep: seed {}, freebody starts and goals moved <= {} m, drone obstacles moved <= {} m, dual-arm goal joints moved <= {} rad; safe mode, method mott",
         args.seed,
+        args.shift,
         args.radius,
         args.joint_spread
     );
@@ -528,10 +575,12 @@ mod tests {
 
     fn args(seed: u64) -> Args {
         Args {
+            freebody: 0,
             drone: 0,
             dual_arm: 0,
             seed,
             radius: 0.3,
+            shift: 0.15,
             joint_spread: 0.15,
             json: false,
             quiet: true,
@@ -539,6 +588,7 @@ mod tests {
             sequential: false,
             active_distance: ActiveSet::Auto,
             active_start_only: false,
+            no_crossing_subknots: false,
             sets: Sets::Auto,
             convexify: false,
         }
@@ -547,7 +597,7 @@ mod tests {
     /// What `--save-failures` writes loads again as the same scene.
     #[test]
     fn a_saved_variant_loads_as_the_same_scene() {
-        for family in ["drone", "dual_arm"] {
+        for family in ["freebody", "drone", "dual_arm"] {
             let (drawn, _, _) = draw_variant(family, 3, &args(5)).unwrap();
             let (scene, file) = drawn.expect("a valid draw");
             let text = serde_json::to_string_pretty(&file).unwrap();
@@ -576,7 +626,7 @@ mod tests {
     /// valid scenes (the loader checked start and goal); no solve here.
     #[test]
     fn variants_are_seeded_bounded_and_valid() {
-        for family in ["drone", "dual_arm"] {
+        for family in ["freebody", "drone", "dual_arm"] {
             for index in 0..4 {
                 let (a, changes, _) = draw_variant(family, index, &args(5)).unwrap();
                 let (b, again, _) = draw_variant(family, index, &args(5)).unwrap();
@@ -589,12 +639,18 @@ mod tests {
                 for (name, d) in &changes {
                     let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
                     let bound = if family == "drone" { 0.3 } else { 0.15 };
+                    assert!(norm > 0.0, "{family} {index}: {name} not moved");
                     assert!(
                         norm <= bound + 1e-12,
                         "{family} {index}: {name} moved {norm}"
                     );
                 }
-                assert_eq!(changes.len(), if family == "drone" { 5 } else { 14 });
+                let moved = match family {
+                    "freebody" => 4,
+                    "drone" => 5,
+                    _ => 14,
+                };
+                assert_eq!(changes.len(), moved, "{family} {index}");
                 for q in [&a.start, &a.goal] {
                     assert!(a.exact_clearances(q).unwrap().iter().all(|&c| c > 0.0));
                 }
