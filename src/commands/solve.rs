@@ -145,7 +145,7 @@ pub struct SolveArgs {
     /// In safe mode with outer sets, do not give a pair of two free bodies
     /// sub-knots from the first solve on at the middle of the segments
     /// where the two overlap on the straight line at its fastest timing
-    /// (the repair rounds add them where the solves need them)
+    /// (the repair rounds then add sub-knots only where a solve needs them).
     #[arg(long)]
     pub no_crossing_subknots: bool,
     /// With `mott` or `mott-bilevel` and the interior-point backend: on an
