@@ -311,3 +311,27 @@ fn the_report_names_the_sets_used() {
     assert_eq!(auto["trajectory"], outer["trajectory"]);
     assert_ne!(auto["trajectory"], inner["trajectory"]);
 }
+
+#[test]
+fn the_bench_warms_up_untimed_and_says_how_often() {
+    // `--warmup-ms 0`: no warm-up; a positive time: at least one untimed
+    // solve of the first scene and method, the same count in every
+    // element, and the timed runs as asked.
+    let args = [
+        "bench",
+        "freebody",
+        "--methods",
+        "mott",
+        "--runs",
+        "1",
+        "--json",
+    ];
+    let none = solved_report(&[&args[..], &["--warmup-ms", "0"]].concat());
+    assert_eq!(none[0]["warmup_solves"], serde_json::json!(0));
+    let warm = solved_report(&[&args[..], &["--warmup-ms", "1"]].concat());
+    assert_eq!(warm[0]["warmup_solves"], serde_json::json!(1));
+    assert_eq!(warm[0]["times_ms"].as_array().map(Vec::len), Some(1));
+    for key in ["success", "iterations", "cost"] {
+        assert_eq!(none[0][key], warm[0][key], "{key}");
+    }
+}

@@ -2,7 +2,8 @@
 //! them.
 //!
 //! ```text
-//! mott bench [SCENE...] [--methods M1,M2,...] [--runs N] [--json] [--quiet] [solve options]
+//! mott bench [SCENE...] [--methods M1,M2,...] [--runs N] [--warmup-ms T] [--json] [--quiet]
+//!            [solve options]
 //! ```
 //!
 //! With no scene, the four paper scenes; with no `--methods`, the paper's
@@ -11,7 +12,13 @@
 //! spread of the solve time, iterations, rounds, the exact clearance, and
 //! the paper's Table II time (its MOTT column for the MOTT forms, its DCOL
 //! column for `dcol`). `--json` prints a list of solve reports, each with
-//! `median_ms`, `runs` and `times_ms` added.
+//! `median_ms`, `runs`, `times_ms` and `warmup_solves` added.
+//!
+//! Before the first timed run the first scene is solved with the first
+//! method, untimed, until `--warmup-ms` (default 300 ms) have passed: on
+//! this project's machine the first solves of a process ran up to twice as
+//! long as the later ones (first-touch memory, the evaluation thread's
+//! start, the guest's CPU), whichever scene came first.
 
 use super::CmdResult;
 use super::progress::BatchProgress;
@@ -31,6 +38,11 @@ pub struct Args {
     /// Solves per scene and method.
     #[arg(long, default_value_t = 3)]
     pub runs: usize,
+    /// Untimed solves of the first scene and method before the timed ones,
+    /// until this many milliseconds have passed (at least one solve unless
+    /// 0).
+    #[arg(long = "warmup-ms", default_value_t = 300)]
+    pub warmup_ms: u64,
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -49,6 +61,32 @@ fn median(v: &mut [f64]) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
+}
+
+/// Solves the first scene with the first method, untimed, until
+/// `--warmup-ms` have passed; returns how many solves that took.
+fn warm_up(
+    args: &Args,
+    scenes: &[String],
+    methods: &[Method],
+    bar: &BatchProgress,
+) -> Result<usize, Box<dyn std::error::Error>> {
+    let (Some(scene_arg), Some(&method)) = (scenes.first(), methods.first()) else {
+        return Ok(0);
+    };
+    if args.warmup_ms == 0 {
+        return Ok(0);
+    }
+    let (scene, options) = args.common.prepare(scene_arg, method)?;
+    let started = std::time::Instant::now();
+    let limit = std::time::Duration::from_millis(args.warmup_ms);
+    let mut solves = 0;
+    while solves == 0 || started.elapsed() < limit {
+        bar.set_message(&format!("warm-up: {} {method}", scene.name));
+        solve(&scene, &options, &mut |_| {})?;
+        solves += 1;
+    }
+    Ok(solves)
 }
 
 /// Runs `mott bench`.
@@ -73,6 +111,7 @@ pub fn run(args: Args) -> CmdResult {
     let bar = BatchProgress::new(jobs as u64, "bench", args.quiet || args.json);
     let mut rows = Vec::new();
     let mut reports = Vec::new();
+    let warmup_solves = warm_up(&args, &scenes, &methods, &bar)?;
     for scene_arg in &scenes {
         for &method in &methods {
             let (scene, options) = args.common.prepare(scene_arg, method)?;
@@ -118,6 +157,7 @@ pub fn run(args: Args) -> CmdResult {
             v["median_ms"] = serde_json::json!(med);
             v["runs"] = serde_json::json!(args.runs);
             v["times_ms"] = serde_json::json!(times);
+            v["warmup_solves"] = serde_json::json!(warmup_solves);
             reports.push(v);
         }
     }
@@ -142,8 +182,9 @@ pub fn run(args: Args) -> CmdResult {
             outln!("{r}");
         }
         outln!(
-            "paper: Jaitly et al., IROS 2025, Table II (C++, Drake, SNOPT, i7-1185G7); ours: {} run(s) each",
-            args.runs
+            "paper: Jaitly et al., IROS 2025, Table II (C++, Drake, SNOPT, i7-1185G7); ours: {} run(s) each, after {} untimed warm-up solve(s)",
+            args.runs,
+            warmup_solves
         );
     }
     Ok(())
