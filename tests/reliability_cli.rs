@@ -284,18 +284,31 @@ fn no_retry_is_accepted_and_a_first_attempt_success_has_no_retry() {
 
 #[test]
 fn the_report_names_the_active_distance_used() {
-    // freebody has 18 interior pair-knots: `auto` (the default) and `all`
-    // constrain every pair everywhere, and give the same solve; a distance
-    // is reported as given.
+    // `auto` (the default) is 0.1 m in safe mode and every pair without
+    // it; `all` is every pair (`null`); a distance is reported as given,
+    // and 0.1 m is the same solve as `auto`.
     let auto = solved_report(&["solve", "freebody", "--json"]);
     let all = solved_report(&["solve", "freebody", "--json", "--active-distance", "all"]);
-    assert!(auto["active_distance"].is_null());
+    let unsafe_auto = solved_report(&["solve", "freebody", "--json", "--unsafe"]);
+    assert_eq!(auto["active_distance"], serde_json::json!(0.1));
     assert!(all["active_distance"].is_null());
+    assert!(unsafe_auto["active_distance"].is_null());
+    let within = solved_report(&["solve", "freebody", "--json", "--active-distance", "0.1"]);
+    assert_eq!(within["active_distance"], serde_json::json!(0.1));
     for key in ["iterations", "rounds", "cost", "trajectory"] {
-        assert_eq!(auto[key], all[key], "{key}");
+        assert_eq!(auto[key], within[key], "{key}");
     }
-    let within = solved_report(&["solve", "freebody", "--json", "--active-distance", "0.3"]);
-    assert_eq!(within["active_distance"], serde_json::json!(0.3));
+    // Every pair at every knot has an offset; the active set leaves some
+    // of freebody's far knots without one.
+    let offsets = |r: &serde_json::Value| {
+        r["pairs"][0]["phi"]
+            .as_array()
+            .map_or(0, |v| v.iter().filter(|x| !x.is_null()).count())
+    };
+    assert_eq!(offsets(&all), 18);
+    assert!(offsets(&auto) < 18, "{}", offsets(&auto));
+    let other = solved_report(&["solve", "freebody", "--json", "--active-distance", "0.3"]);
+    assert_eq!(other["active_distance"], serde_json::json!(0.3));
 }
 
 #[test]

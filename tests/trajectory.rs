@@ -52,8 +52,8 @@ fn freebody_is_solved_safely() {
     let scene = load_scene("freebody").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
-    // 18 interior pair-knots: the default active set is every pair.
-    assert_eq!(o.report.active_distance, None);
+    // The default active set (`auto`: 0.1 m in safe mode).
+    assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
     // The boxes swap places: they had to go around each other.
     assert!(o.report.cost > 20.84, "{}", o.report.cost);
 }
@@ -132,7 +132,7 @@ fn drone_is_solved_safely() {
     let scene = load_scene("drone").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
-    // 190 interior pair-knots: the default active set leaves pairs out.
+    // The default active set leaves pairs out.
     assert_eq!(o.report.active_distance, Some(ActiveSet::AUTO_DISTANCE));
 }
 
@@ -149,8 +149,7 @@ fn dual_arm_with_every_pair_is_solved_safely() {
     assert!(o.subknots.iter().all(|k| k.s > 0.0));
 }
 
-/// With the active set (the default `auto` on dual_arm's 420 interior
-/// pair-knots), the pairs far apart at the straight line get no
+/// With the active set (the default `auto`), the pairs far apart at the straight line get no
 /// constraint there: the program is smaller, the certificate the same.
 #[test]
 fn dual_arm_is_solved_safely_with_the_default_active_set() {

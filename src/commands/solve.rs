@@ -126,8 +126,7 @@ pub struct SolveArgs {
     /// collision constraint at a knot only where it is closer than D at the
     /// start or on the straight line at its fastest timing, or once a round
     /// brings it closer than D; `all`: every pair at every knot; `auto`
-    /// (the default): D = 0.1 on scenes with at least 100 interior
-    /// pair-knots (drone, dual_arm), `all` on smaller ones. The
+    /// (the default): D = 0.1 in safe mode, `all` without it. The
     /// verification still checks every pair.
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,

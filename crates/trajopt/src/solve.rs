@@ -49,7 +49,7 @@
 //! 4. stop when every knot is clear and every segment certified.
 //!
 //! **Active set** ([`SafeSettings::active_set`], a distance `d`; by
-//! default on scenes with at least 100 interior pair-knots, [`ActiveSet::Auto`]):
+//! default 0.1 m in safe mode, [`ActiveSet::Auto`]):
 //! the first build constrains a pair at a knot only where its exact
 //! distance at the start is below `d`; step 3 adds the pair's constraint at
 //! a knot (a sub-knot at `s = 0`) once a round brings it closer than `d`.
@@ -197,13 +197,15 @@ pub enum ActiveSet {
     All,
     /// The pairs closer than this distance (m, positive and finite).
     Within(f64),
-    /// [`ActiveSet::Within`] [`ActiveSet::AUTO_DISTANCE`] on a scene with
-    /// at least [`ActiveSet::AUTO_MIN_PAIR_KNOTS`] interior pair-knots
-    /// (pairs times `T - 2`), [`ActiveSet::All`] on smaller ones and
-    /// without the safe mode (the default). Measured on the four scenes
-    /// (18, 69, 190 and 420 pair-knots): the active set cost freebody and
-    /// bookshelf iterations (62 against 40, 321 against 253), halved
-    /// dual_arm's time and cut the drone sweep's total time by 58 %
+    /// [`ActiveSet::Within`] [`ActiveSet::AUTO_DISTANCE`] in safe mode,
+    /// [`ActiveSet::All`] without it (the default). Measured: it halved
+    /// dual_arm's time and cut the drone sweep's total time by 58 %; until
+    /// the thirteenth session only scenes with at least 100 interior
+    /// pair-knots got it, because it cost freebody and bookshelf
+    /// iterations (62 against 40, 321 against 253). With the fastest
+    /// timing and the crossing sub-knots freebody takes its 32 iterations
+    /// either way and bookshelf 265 against 257, on 9 and 59 of their 18
+    /// and 69 pair-knots, in 28 % and 11 % less time
     /// (`docs/trajectory.md`, "The active set").
     #[default]
     Auto,
@@ -212,20 +214,14 @@ pub enum ActiveSet {
 impl ActiveSet {
     /// The distance of [`ActiveSet::Auto`] (m).
     pub const AUTO_DISTANCE: f64 = 0.1;
-    /// The fewest interior pair-knots for which [`ActiveSet::Auto`] uses
-    /// an active set.
-    pub const AUTO_MIN_PAIR_KNOTS: usize = 100;
 
-    /// The distance this active set uses on `scene` (`None`: every pair at
-    /// every knot).
-    pub fn distance(self, scene: &Scene, safe: bool) -> Option<f64> {
+    /// The distance this active set uses, in safe mode or not (`None`:
+    /// every pair at every knot).
+    pub fn distance(self, safe: bool) -> Option<f64> {
         match self {
             ActiveSet::All => None,
             ActiveSet::Within(d) => Some(d),
-            ActiveSet::Auto => {
-                let pair_knots = scene.pairs.len() * scene.knots.saturating_sub(2);
-                (safe && pair_knots >= Self::AUTO_MIN_PAIR_KNOTS).then_some(Self::AUTO_DISTANCE)
-            }
+            ActiveSet::Auto => safe.then_some(Self::AUTO_DISTANCE),
         }
     }
 }
@@ -954,7 +950,7 @@ fn attempt(
     let mut margins = vec![vec![base; t_len]; np];
     // The pairs constrained at each knot from the start (all, unless the
     // active set has a distance here); the repair adds the others.
-    let active_distance = ss.active_set.distance(scene, options.safe);
+    let active_distance = ss.active_set.distance(options.safe);
     let active = active_pairs(scene, options, active_distance)?;
     let solver = match options.backend {
         Backend::InteriorPoint => {
