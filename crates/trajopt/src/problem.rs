@@ -218,7 +218,10 @@ pub(crate) struct TrajectoryProgram {
 pub const CURVATURE_FLOOR: f64 = 0.1;
 
 /// The smoothed collision bodies of a scene, with curvature floor `gamma`,
-/// inner or outer approximations ([`crate::bodies::BodyShape`]).
+/// inner or outer approximations ([`crate::bodies::BodyShape`]). Each
+/// facet's `ybar_k = b_k - min_x a_k . x` comes from the polytope's
+/// vertices (exact; the paper, and `mott static`, solve one LP per facet
+/// for it, which took about 3 % of a freebody solve).
 pub fn collision_bodies(
     scene: &Scene,
     gamma: f64,
@@ -232,8 +235,9 @@ pub fn collision_bodies(
                 body: b.name.clone(),
                 source,
             };
-            let shape =
-                SmoothPolytope::new(&b.polytope, scene.rho, scene.smoothing).map_err(err)?;
+            let ybar = mott_geometry::smooth::ybar_by_vertices(&b.polytope);
+            let shape = SmoothPolytope::with_ybar(&b.polytope, ybar, scene.rho, scene.smoothing)
+                .map_err(err)?;
             let inset = shape.inset().map_err(err)?;
             let shape = crate::bodies::BodyShape::new(shape, gamma, outer);
             let inset = if outer { 0.0 } else { inset };
