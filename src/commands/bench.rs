@@ -17,8 +17,9 @@
 //! Before the first timed run the first scene is solved with the first
 //! method, untimed, until `--warmup-ms` (default 300 ms) have passed: on
 //! this project's machine the first solves of a process ran up to twice as
-//! long as the later ones (first-touch memory, the evaluation thread's
-//! start, the guest's CPU), whichever scene came first.
+//! long as the later ones, whichever scene came first (measured; the
+//! likely causes, not measured one by one: first-touch memory, the
+//! evaluation thread's start, the guest's CPU).
 
 use super::CmdResult;
 use super::progress::BatchProgress;
