@@ -489,8 +489,8 @@ fn a_failed_continuation_is_retried_without_it() {
 }
 
 /// The iteration limit of the hard repair rounds applies to them only:
-/// freebody's first solve (elastic, 32 iterations) keeps the solver's
-/// limit; its repair round (hard, 17 iterations) stops at a limit of 5
+/// freebody's first solve (elastic, 31 iterations) keeps the solver's
+/// limit; its repair round (hard, 16 iterations) stops at a limit of 5
 /// and is solved again elastic from the first solve's trajectory. (Without
 /// the crossing sub-knots, which by default make the first solve
 /// certified, so that there is no repair round.)

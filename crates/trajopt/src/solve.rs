@@ -159,9 +159,9 @@ pub struct SafeSettings {
     /// first solve on (on by default; `--no-crossing-subknots` turns it
     /// off). Two free bodies that swap places cross where both move at
     /// their limits, up to twice a limit apart per step, and the first
-    /// solve keeps only the knots apart: on the freebody scene it took 32
+    /// solve keeps only the knots apart: on the freebody scene it took 31
     /// iterations and left the segments of the crossing 5 cm deep, and a
-    /// repair round added 9 sub-knots there (17 more iterations); with
+    /// repair round added 9 sub-knots there (16 more iterations); with
     /// these 3 sub-knots the first solve is certified (32 iterations, one
     /// solve). A body against a static one, or a robot's links, pass where
     /// the optimizer goes round the obstacle, not where the straight line
