@@ -1610,29 +1610,25 @@ fn repair(
                 }
                 added = true;
             } else {
-                let mut covered = false;
                 for k in subknots.iter_mut().filter(|k| on_segment(k, t)) {
                     let grown = k.margin + raise + 0.5 * k.margin;
                     k.margin = grown.max(floor(p, t, k.s));
-                    covered |= near_deepest(k.s);
                 }
-                // Raising margins elsewhere on the segment does not lift
-                // its deepest point: with outer sets, that gets a sub-knot
-                // of its own (measured on drone with neighbour sub-knots: a
-                // segment whose one sub-knot was at 0.5 touched at 0.27
-                // for five rounds).
-                if outer && !covered {
-                    subknots.push(new_subknot(t, deepest));
-                    added = true;
-                }
-                // With outer sets a segment whose sub-knots do not spread
-                // over it (a crossing sub-knot alone at its middle) gets the
-                // spread as well, as a segment repaired for the first time
-                // does (measured on a variant of freebody with a third box:
-                // with its one sub-knot at 0.5 the segment stayed 8 mm deep
-                // for two more rounds).
+                // With outer sets, every fraction of the segment that no
+                // sub-knot covers (none within 0.1) gets one, its deepest
+                // point first:
+                // - raising margins elsewhere on the segment does not lift
+                //   the deepest point (measured on drone with neighbour
+                //   sub-knots: a segment whose one sub-knot was at 0.5
+                //   touched at 0.27 for five rounds);
+                // - a segment whose sub-knots do not spread over it (a
+                //   crossing sub-knot alone at its middle) gets the spread,
+                //   as a segment repaired for the first time does (measured
+                //   on a variant of freebody with a third box: with its one
+                //   sub-knot at 0.5 the segment stayed 8 mm deep for two
+                //   more rounds).
                 if outer {
-                    for &f in SPREAD.iter() {
+                    for f in std::iter::once(deepest).chain(SPREAD) {
                         let near = |k: &SubKnot| on_segment(k, t) && (k.s - f).abs() < 0.1;
                         if !subknots.iter().any(near) {
                             subknots.push(new_subknot(t, f));
