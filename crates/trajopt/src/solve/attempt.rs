@@ -2,21 +2,20 @@
 //! safe mode's rounds on the scene's bodies (solve, verify, repair), each
 //! round warm-started from the one before it.
 
-use super::outcome::{body_reports, offsets, pair_reports};
+use super::outcome::{SLACK_TOLERANCE, VerifiedRound, outcome, trajectory_of};
 use super::placement::{active_pairs, crossing_subknots};
 use super::repair::{local_inset, repair};
 use super::{Backend, ProgressEvent, SceneBodies, SolveOptions, SolveOutcome, Stage, Tally};
 use crate::error::TrajoptError;
 use crate::problem::{ProgramSpec, SubKnot, TrajectoryProgram, collision_bodies};
-use crate::report::{IterationJson, SolveReport};
+use crate::report::IterationJson;
 use crate::scene::Scene;
-use crate::verify::{Verification, verify};
+use mott_kinematics::Model;
 use mott_program::{
     InteriorPointSolver, IpoptSolver, IterationInfo, MathematicalProgram,
     MathematicalProgramResult, SolveError, WarmStart,
 };
 use std::sync::Arc;
-use std::time::Instant;
 
 /// The configured solver of one solve.
 enum Nlp {
@@ -71,63 +70,13 @@ const WARM_MU: f64 = 1e-4;
 /// 1e-1 solved in 713 iterations).
 const REBUILD_MU: f64 = 1e-1;
 
-/// Runs the solver on `prog` as round `round`, logging iterations.
-fn run_round(
-    solver: &Nlp,
-    prog: &MathematicalProgram,
-    round: usize,
-    started: Instant,
-    previous: Option<&(WarmStart, f64)>,
-    progress: &mut dyn FnMut(&ProgressEvent),
-    convergence: &mut Vec<IterationJson>,
-) -> Result<MathematicalProgramResult, TrajoptError> {
-    progress(&ProgressEvent::Round { round });
-    let r = solver.solve(
-        prog,
-        &mut |info| {
-            progress(&ProgressEvent::Iteration {
-                round,
-                iteration: info.iteration,
-                objective: info.objective,
-                primal_infeasibility: info.primal_infeasibility,
-                elapsed: started.elapsed(),
-            });
-            true
-        },
-        previous,
-    )?;
-    convergence.extend(r.details().iteration_log.iter().map(|i| IterationJson {
-        iteration: i.iteration,
-        objective: i.objective,
-        primal_infeasibility: i.primal_infeasibility,
-        dual_infeasibility: i.dual_infeasibility,
-        round,
-    }));
-    Ok(r)
-}
-
-/// One attempt of [`solve`](super::solve): the continuation `stages`, then the scene's
-/// bodies (`bodies`, if the caller built them with these sets already) and
-/// the safe mode's rounds.
-pub(super) fn attempt(
-    scene: &Scene,
-    options: &SolveOptions,
-    outer: bool,
-    bodies: Option<SceneBodies>,
-    stages: &[Stage],
-    tally: Tally,
-    progress: &mut dyn FnMut(&ProgressEvent),
-) -> Result<SolveOutcome, TrajoptError> {
-    let started = tally.started;
-    let ss = &options.safe_settings;
-    let model = Arc::new(scene.model.clone());
-    let (np, t_len) = (scene.pairs.len(), scene.knots);
-    let base = if options.safe { ss.initial_margin } else { 0.0 };
-    let mut margins = vec![vec![base; t_len]; np];
-    // The pairs constrained at each knot from the start (all, unless the
-    // active set has a distance here); the repair adds the others.
-    let active_distance = ss.active_set.distance(options.safe);
-    let active = active_pairs(scene, options, active_distance)?;
+/// The cold solver of an attempt (the first solve, the elastic retries,
+/// the continuation stages) and, when its repair rounds have their own
+/// iteration limit ([`SafeSettings::hard_round_max_iter`]), the solver of
+/// the hard rounds.
+///
+/// [`SafeSettings::hard_round_max_iter`]: super::SafeSettings::hard_round_max_iter
+fn solvers(options: &SolveOptions) -> (Nlp, Option<Nlp>) {
     let solver = match options.backend {
         Backend::InteriorPoint => {
             let mut settings = options.interior_point.clone();
@@ -142,14 +91,164 @@ pub(super) fn attempt(
             Nlp::Ipopt(s)
         }
     };
-    let first_round = tally.rounds;
-    let mut convergence = tally.convergence;
-    let mut iterations = tally.iterations;
-    let mut rounds = first_round;
+    let hard = match (&solver, options.safe_settings.hard_round_max_iter) {
+        (Nlp::Ip(s), Some(limit)) if options.auxiliary_unknowns() => {
+            let mut hard = s.clone();
+            let settings = hard.settings_mut();
+            settings.max_iter = settings.max_iter.min(limit);
+            Some(Nlp::Ip(hard))
+        }
+        _ => None,
+    };
+    (solver, hard)
+}
 
-    // Continuation stages.
+/// Runs the solver on `prog` as the next round of `tally`, which counts
+/// the round and its iterations and logs them; returns the round's number
+/// and the result.
+fn run_round(
+    solver: &Nlp,
+    prog: &MathematicalProgram,
+    previous: Option<&(WarmStart, f64)>,
+    tally: &mut Tally,
+    progress: &mut dyn FnMut(&ProgressEvent),
+) -> Result<(usize, MathematicalProgramResult), TrajoptError> {
+    let round = tally.rounds;
+    tally.rounds += 1;
+    progress(&ProgressEvent::Round { round });
+    let started = tally.started;
+    let r = solver.solve(
+        prog,
+        &mut |info| {
+            progress(&ProgressEvent::Iteration {
+                round,
+                iteration: info.iteration,
+                objective: info.objective,
+                primal_infeasibility: info.primal_infeasibility,
+                elapsed: started.elapsed(),
+            });
+            true
+        },
+        previous,
+    )?;
+    tally.iterations += r.details().iterations;
+    let log = r.details().iteration_log.iter().map(|i| IterationJson {
+        iteration: i.iteration,
+        objective: i.objective,
+        primal_infeasibility: i.primal_infeasibility,
+        dual_infeasibility: i.dual_infeasibility,
+        round,
+    });
+    tally.convergence.extend(log);
+    Ok((round, r))
+}
+
+/// A program and how its solve starts: the multipliers of an earlier solve
+/// and the initial barrier parameter (`None`: a cold start).
+type Start = (TrajectoryProgram, Option<(WarmStart, f64)>);
+
+/// What every program of an attempt shares: the scene, its kinematic
+/// model, the smoothed bodies, the method's options and the active set.
+struct Builder<'a> {
+    scene: &'a Scene,
+    model: &'a Arc<Model>,
+    bodies: &'a SceneBodies,
+    options: &'a SolveOptions,
+    active: Option<&'a [Vec<bool>]>,
+}
+
+impl Builder<'_> {
+    /// The program with these margins, start (`None`: the straight line)
+    /// and sub-knots: the first solve, a restart, a retry.
+    fn build(
+        &self,
+        margins: &[Vec<f64>],
+        guess: Option<&[Vec<f64>]>,
+        subknots: &[SubKnot],
+    ) -> Result<TrajectoryProgram, TrajoptError> {
+        let o = self.options;
+        TrajectoryProgram::build(
+            self.scene,
+            self.model,
+            self.bodies,
+            &ProgramSpec {
+                method: o.method,
+                margins,
+                elastic: o.elastic,
+                guess,
+                subknots,
+                parallel_evaluation: o.parallel_evaluation,
+                auxiliary: o.auxiliary_unknowns(),
+                convexify: o.convexification(),
+                active: self.active,
+            },
+        )
+    }
+
+    /// The program of a repair round that added sub-knots: hard, started
+    /// at the last round's trajectory (the MOTT unknowns re-solved there)
+    /// and, since the old program is a prefix of the new one, at its
+    /// variables `x` (slacks at zero) and multipliers.
+    fn rebuild(
+        &self,
+        margins: &[Vec<f64>],
+        subknots: &[SubKnot],
+        last: &VerifiedRound,
+        x: &[f64],
+    ) -> Result<Start, TrajoptError> {
+        let mut tp = self.build(margins, Some(&last.trajectory), subknots)?;
+        tp.set_hard(true)?;
+        let previous = extended_warm_start(&tp.prog, &last.result)?.map(|w| (w, REBUILD_MU));
+        if previous.is_some() {
+            let mut x0 = tp.prog.initial_guess().to_vec();
+            x0[..x.len()].copy_from_slice(x);
+            let all = tp.prog.decision_variables();
+            tp.prog.set_initial_guess(&all, &x0)?;
+        }
+        Ok((tp, previous))
+    }
+}
+
+/// The same program with new margins, hard, started at the last round's
+/// variables `x` (slacks at zero) and multipliers.
+fn remargined(
+    mut tp: TrajectoryProgram,
+    margins: &[Vec<f64>],
+    subknots: &[SubKnot],
+    last: &MathematicalProgramResult,
+    x: &[f64],
+) -> Result<Start, TrajoptError> {
+    tp.subknots = subknots.to_vec();
+    tp.set_margins(margins)?;
+    tp.set_hard(true)?;
+    let all = tp.prog.decision_variables();
+    tp.prog.set_initial_guess(&all, x)?;
+    Ok((tp, Some((WarmStart::from_result(last), WARM_MU))))
+}
+
+/// Where the continuation leaves the first solve on the scene's bodies:
+/// the last stage's trajectory (`None`: the user's start) and result.
+type StagesEnd = (Option<Vec<Vec<f64>>>, Option<MathematicalProgramResult>);
+
+/// The continuation `stages` in order, each from the trajectory of the one
+/// before it (the first from the user's start), with the base `margins`
+/// and no sub-knots; returns the last stage's trajectory and result (none
+/// without stages).
+#[allow(clippy::too_many_arguments)] // the attempt's state that the stages use
+fn solve_stages(
+    scene: &Scene,
+    options: &SolveOptions,
+    outer: bool,
+    model: &Arc<Model>,
+    margins: &[Vec<f64>],
+    active: Option<&[Vec<bool>]>,
+    stages: &[Stage],
+    solver: &Nlp,
+    tally: &mut Tally,
+    progress: &mut dyn FnMut(&ProgressEvent),
+) -> Result<StagesEnd, TrajoptError> {
     let mut guess: Option<Vec<Vec<f64>>> = options.initial_guess.clone();
-    let mut stage_result: Option<MathematicalProgramResult> = None;
+    let mut stage_result = None;
     for stage in stages {
         let mut sc = scene.clone();
         if let Some(sm) = stage.smoothing {
@@ -158,61 +257,80 @@ pub(super) fn attempt(
         if let Some(rho) = stage.rho {
             sc = sc.with_rho(rho)?;
         }
-        let b = Arc::new(collision_bodies(&sc, stage.curvature_floor, outer)?);
-        let tp = TrajectoryProgram::build(
-            &sc,
-            &model,
-            &b,
-            &ProgramSpec {
-                method: options.method,
-                margins: &margins,
-                elastic: options.elastic,
-                guess: guess.as_deref(),
-                subknots: &[],
-                parallel_evaluation: options.parallel_evaluation,
-                auxiliary: options.auxiliary_unknowns(),
-                convexify: options.convexification(),
-                active: active.as_deref(),
-            },
-        )?;
-        let r = run_round(
-            &solver,
-            &tp.prog,
-            rounds,
-            started,
-            None,
-            progress,
-            &mut convergence,
-        )?;
-        rounds += 1;
-        iterations += r.details().iterations;
+        let bodies = Arc::new(collision_bodies(&sc, stage.curvature_floor, outer)?);
+        let builder = Builder {
+            scene: &sc,
+            model,
+            bodies: &bodies,
+            options,
+            active,
+        };
+        let tp = builder.build(margins, guess.as_deref(), &[])?;
+        let (_, r) = run_round(solver, &tp.prog, None, tally, progress)?;
         guess = Some(trajectory_of(&tp, &r));
         stage_result = Some(r);
     }
+    Ok((guess, stage_result))
+}
+
+/// What the attempt does after a repair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Next {
+    /// The elastic first solve again, from the user's start, with the
+    /// pairs the active set added.
+    Restart,
+    /// A hard round on the program with the new sub-knots.
+    Rebuild,
+    /// A hard round on the same program with the new margins.
+    Remargin,
+}
+
+/// One attempt of [`solve`](super::solve): the continuation `stages`, then
+/// the scene's bodies (`bodies`, if the caller built them with these sets
+/// already) and the safe mode's rounds.
+pub(super) fn attempt(
+    scene: &Scene,
+    options: &SolveOptions,
+    outer: bool,
+    bodies: Option<SceneBodies>,
+    stages: &[Stage],
+    mut tally: Tally,
+    progress: &mut dyn FnMut(&ProgressEvent),
+) -> Result<SolveOutcome, TrajoptError> {
+    let ss = &options.safe_settings;
+    let model = Arc::new(scene.model.clone());
+    let (np, t_len) = (scene.pairs.len(), scene.knots);
+    let base = if options.safe { ss.initial_margin } else { 0.0 };
+    let mut margins = vec![vec![base; t_len]; np];
+    // The pairs constrained at each knot from the start (all, unless the
+    // active set has a distance here); the repair adds the others.
+    let active_distance = ss.active_set.distance(options.safe);
+    let active = active_pairs(scene, options, active_distance)?;
+    let (solver, hard_solver) = solvers(options);
+    let first_round = tally.rounds;
+    let (guess, stage_result) = solve_stages(
+        scene,
+        options,
+        outer,
+        &model,
+        &margins,
+        active.as_deref(),
+        stages,
+        &solver,
+        &mut tally,
+        progress,
+    )?;
 
     let bodies = match bodies {
         Some(b) => b,
         None => Arc::new(collision_bodies(scene, options.curvature_floor, outer)?),
     };
-    // The program on the scene's bodies with these margins, start and
-    // sub-knots (the first solve, a retry, a round with new sub-knots).
-    let build = |margins: &[Vec<f64>], guess: Option<&[Vec<f64>]>, subknots: &[SubKnot]| {
-        TrajectoryProgram::build(
-            scene,
-            &model,
-            &bodies,
-            &ProgramSpec {
-                method: options.method,
-                margins,
-                elastic: options.elastic,
-                guess,
-                subknots,
-                parallel_evaluation: options.parallel_evaluation,
-                auxiliary: options.auxiliary_unknowns(),
-                convexify: options.convexification(),
-                active: active.as_deref(),
-            },
-        )
+    let builder = Builder {
+        scene,
+        model: &model,
+        bodies: &bodies,
+        options,
+        active: active.as_deref(),
     };
     let mut subknots: Vec<SubKnot> = if outer && options.safe && ss.crossing_subknots {
         crossing_subknots(scene, base)?
@@ -220,7 +338,7 @@ pub(super) fn attempt(
         Vec::new()
     };
     let mut seen = vec![vec![0.0; t_len.saturating_sub(1)]; np];
-    let mut tp = build(&margins, guess.as_deref(), &subknots)?;
+    let mut tp = builder.build(&margins, guess.as_deref(), &subknots)?;
     // The first solve with the scene's bodies has the continuation's
     // structure: it starts from the continuation's multipliers too.
     // Measured: dual_arm's failed after 1000 iterations from the
@@ -231,46 +349,29 @@ pub(super) fn attempt(
         _ => None,
     };
     // The last round that solved, with its verification and sub-knots.
-    let mut best: Option<Best> = None;
+    let mut last_solved: Option<VerifiedRound> = None;
     // Only elastic first solves so far (the active set's restarts, below).
     let mut only_first_solves = true;
-    let mut last_failure: Option<MathematicalProgramResult> = None;
-    // The solver of the hard repair rounds, with their iteration limit.
-    let hard_solver = match (&solver, ss.hard_round_max_iter) {
-        (Nlp::Ip(s), Some(limit)) if options.auxiliary_unknowns() => {
-            let mut hard = s.clone();
-            let settings = hard.settings_mut();
-            settings.max_iter = settings.max_iter.min(limit);
-            Some(Nlp::Ip(hard))
-        }
-        _ => None,
-    };
-    loop {
-        let round = rounds;
-        rounds += 1;
+    // The round returned, and the failure that ended the rounds, if any.
+    let (returned, failure) = loop {
         let round_solver = match &hard_solver {
             Some(hard) if tp.is_hard() => hard,
             _ => &solver,
         };
-        let result = run_round(
+        let (mut round, mut result) = run_round(
             round_solver,
             &tp.prog,
-            round,
-            started,
             previous.as_ref(),
+            &mut tally,
             progress,
-            &mut convergence,
         )?;
-        iterations += result.details().iterations;
         // A failed solve gets one more try from another start:
         // - a hard repair round: elastic, from the last solved trajectory;
         // - the first solve with the scene's bodies, started from the
         //   continuation's trajectory: from the user's start (the initial
         //   guess or the straight line), as without continuation.
-        let retry_from: Option<Option<&[Vec<f64>]>> = if result.is_success() {
-            None
-        } else {
-            match &best {
+        if !result.is_success() {
+            let retry_from: Option<Option<&[Vec<f64>]>> = match &last_solved {
                 Some(last) if options.safe && options.elastic.is_some() => {
                     Some(Some(&last.trajectory))
                 }
@@ -278,80 +379,58 @@ pub(super) fn attempt(
                     Some(options.initial_guess.as_deref())
                 }
                 _ => None,
+            };
+            if let Some(start) = retry_from {
+                tp = builder.build(&margins, start, &subknots)?;
+                (round, result) = run_round(&solver, &tp.prog, None, &mut tally, progress)?;
             }
-        };
-        let (round, result) = match retry_from {
-            Some(start) => {
-                tp = build(&margins, start, &subknots)?;
-                let round = rounds;
-                rounds += 1;
-                let retry = run_round(
-                    &solver,
-                    &tp.prog,
-                    round,
-                    started,
-                    None,
-                    progress,
-                    &mut convergence,
-                )?;
-                iterations += retry.details().iterations;
-                (round, retry)
-            }
-            None => (round, result),
-        };
-        if !result.is_success() {
-            last_failure = Some(result);
-            break;
         }
-        let trajectory = trajectory_of(&tp, &result);
-        let verification = verify(scene, &trajectory)?;
-        let safe_now = verification.is_safe();
+        if !result.is_success() {
+            // The last round that solved is returned; if none did, the
+            // last iterate of this one.
+            let returned = match last_solved.take() {
+                Some(last) => last,
+                None => VerifiedRound::new(scene, &tp, result.clone(), &subknots)?,
+            };
+            break (returned, Some(result));
+        }
+        let verified = VerifiedRound::new(scene, &tp, result, &subknots)?;
+        let safe_now = verified.verification.is_safe();
         progress(&ProgressEvent::Verified {
             round,
-            min_clearance: verification.min_overall(),
+            min_clearance: verified.verification.min_overall(),
             safe: safe_now,
             subknots: subknots.len(),
         });
-        let phi = offsets(&tp, &result, np)?;
-        let violation = elastic_violation(&tp, &result);
         let done = if options.safe {
-            safe_now || rounds - first_round >= ss.max_rounds + stages.len()
+            safe_now || tally.rounds - first_round >= ss.max_rounds + stages.len()
         } else {
             // Without the safe mode the program's own condition decides:
             // an elastic solution with offsets still below their margins
             // gets one more round with the slacks fixed at zero.
-            violation <= SLACK_TOLERANCE || tp.is_hard()
+            verified.violation <= SLACK_TOLERANCE || tp.is_hard()
         };
-        best = Some(Best {
-            result,
-            verification,
-            phi,
-            subknots: subknots.clone(),
-            trajectory: trajectory.clone(),
-            violation,
-        });
         if done {
-            break;
+            break (verified, None);
         }
-        let Best {
-            result,
-            verification,
-            ..
-        } = best.as_ref().expect("just set");
-        let inset = |p: usize, t: usize, f: f64| local_inset(scene, &bodies, &trajectory, p, t, f);
+        let last = last_solved.insert(verified);
+        let trajectory = &last.trajectory;
+        let inset = |p: usize, t: usize, f: f64| local_inset(scene, &bodies, trajectory, p, t, f);
         let before = subknots.len();
         let added = options.safe
             && repair(
                 &mut margins,
                 &mut subknots,
-                verification,
+                &last.verification,
                 ss,
                 outer,
                 &inset,
                 &mut seen,
                 active.as_deref().zip(active_distance),
             );
-        let mut x = result.x().to_vec();
+        // The next round starts at this one's variables with the elastic
+        // slacks at zero.
+        let mut x = last.result.x().to_vec();
         for k in tp.knots.iter().chain(&tp.between) {
             for s in k.slacks.iter() {
                 x[s.index()] = 0.0;
@@ -364,147 +443,41 @@ pub(super) fn attempt(
         // pairs overlapped, and the hard rounds after it took 1373
         // iterations; with the restart 155). One such pair-knot is
         // repaired like any other ([`RESTART_MIN_OVERLAPS`]).
+        let clearance = &last.verification.clearance;
         let overlapping_added = subknots[before..]
             .iter()
-            .filter(|k| k.s == 0.0 && verification.clearance[k.pair][k.segment] < 0.0)
+            .filter(|k| k.s == 0.0 && clearance[k.pair][k.segment] < 0.0)
             .count()
             >= RESTART_MIN_OVERLAPS;
-        if only_first_solves && overlapping_added && !tp.is_hard() {
-            tp = build(&margins, options.initial_guess.as_deref(), &subknots)?;
-            previous = None;
+        let next = if only_first_solves && overlapping_added && !tp.is_hard() {
+            Next::Restart
         } else if added {
-            only_first_solves = false;
-            // New constraints: a new program, started at this trajectory
-            // (its MOTT unknowns re-solved there), hard from the start.
-            tp = build(&margins, Some(&trajectory), &subknots)?;
-            tp.set_hard(true)?;
-            // The old program is a prefix of the new one: start the old
-            // variables and multipliers where the last round left them.
-            previous = extended_warm_start(&tp.prog, result)?.map(|w| (w, REBUILD_MU));
-            if previous.is_some() {
-                let mut x0 = tp.prog.initial_guess().to_vec();
-                x0[..x.len()].copy_from_slice(&x);
-                let all = tp.prog.decision_variables();
-                tp.prog.set_initial_guess(&all, &x0)?;
-            }
+            Next::Rebuild
         } else {
-            only_first_solves = false;
-            tp.subknots.clone_from(&subknots);
-            tp.set_margins(&margins)?;
-            tp.set_hard(true)?;
-            let all = tp.prog.decision_variables();
-            tp.prog.set_initial_guess(&all, &x)?;
-            previous = Some((WarmStart::from_result(result), WARM_MU));
-        }
-    }
-
-    let Best {
-        result,
-        verification,
-        phi,
-        subknots,
-        trajectory,
-        violation,
-    } = match best {
-        Some(b) => b,
-        None => {
-            // Not even the first round solved: report its last iterate.
-            let result = last_failure.clone().expect("a round ran");
-            let trajectory = trajectory_of(&tp, &result);
-            let verification = verify(scene, &trajectory)?;
-            let phi = offsets(&tp, &result, np)?;
-            let violation = elastic_violation(&tp, &result);
-            Best {
-                result,
-                verification,
-                phi,
-                subknots,
-                trajectory,
-                violation,
+            Next::Remargin
+        };
+        only_first_solves = next == Next::Restart;
+        (tp, previous) = match next {
+            Next::Restart => {
+                let restart =
+                    builder.build(&margins, options.initial_guess.as_deref(), &subknots)?;
+                (restart, None)
             }
-        }
+            Next::Rebuild => builder.rebuild(&margins, &subknots, last, &x)?,
+            Next::Remargin => remargined(tp, &margins, &subknots, &last.result, &x)?,
+        };
     };
-    // Safe mode: the exact verification decides. Otherwise the program's
-    // own condition `phi >= margin` must hold (no elastic slack left).
-    let safe_ok = if options.safe {
-        verification.is_safe()
-    } else {
-        violation <= SLACK_TOLERANCE
-    };
-    let success = result.is_success() && safe_ok;
-    let failure = if !result.is_success() {
-        result.failure_reason()
-    } else if !options.safe && !safe_ok {
-        Some(match &last_failure {
-            Some(f) => format!(
-                "the elastic solution leaves offsets below their margins by up to {violation:.3e} m, and the round with the slacks fixed at zero failed ({})",
-                f.failure_reason().unwrap_or_default()
-            ),
-            None => format!(
-                "the offsets stay below their margins by up to {violation:.3e} m (elastic slack)"
-            ),
-        })
-    } else if !safe_ok {
-        Some(match &last_failure {
-            Some(f) => format!(
-                "a repair round failed ({}); the last solved round is not certified: minimum exact clearance {:.3e} m",
-                f.failure_reason().unwrap_or_default(),
-                verification.min_overall()
-            ),
-            None => format!(
-                "the exact clearance is not certified non-negative after {rounds} round(s): minimum {:.3e} m",
-                verification.min_overall()
-            ),
-        })
-    } else {
-        None
-    };
-    let report = SolveReport {
-        scene: scene.name.clone(),
-        method: options.method.name().into(),
-        rho: scene.rho,
-        smoothing: scene.smoothing.name().into(),
-        safe: options.safe,
-        outer_sets: outer,
+    outcome(
+        scene,
+        options,
+        outer,
         active_distance,
-        success,
-        status: result.solution_result().to_string(),
-        failure,
-        solve_ms: started.elapsed().as_secs_f64() * 1e3,
-        iterations,
-        rounds,
-        cost: result.optimal_cost(),
-        min_exact_clearance: verification.min_overall(),
-        min_knot_clearance: verification.min_knot(),
-        variables: scene.variable_names(),
-        trajectory: trajectory.clone(),
-        bodies: body_reports(scene, &bodies, &trajectory)?,
-        pairs: pair_reports(scene, &verification, &phi),
-        convergence,
-        first_attempt_failure: None,
-    };
-    Ok(SolveOutcome {
-        report,
-        verification,
-        result,
-        subknots,
-    })
+        &bodies,
+        returned,
+        failure.as_ref(),
+        tally,
+    )
 }
-
-/// A round that solved, with what the report needs of it.
-struct Best {
-    result: MathematicalProgramResult,
-    verification: Verification,
-    phi: Vec<Vec<f64>>,
-    subknots: Vec<SubKnot>,
-    trajectory: Vec<Vec<f64>>,
-    /// The largest elastic slack (m): how far an offset is below its margin.
-    violation: f64,
-}
-
-/// Elastic slacks up to this are zero (m): the solver's own feasibility
-/// tolerance.
-const SLACK_TOLERANCE: f64 = 1e-6;
 
 /// The multipliers of `result` as a warm start of `prog`, a program that
 /// extends the one `result` solved (the same variables and bindings first,
@@ -542,23 +515,6 @@ fn extended_warm_start(
         ws.constraint_duals.push(vec![0.0; r]);
     }
     Ok(Some(ws))
-}
-
-/// The largest elastic slack of a solution (0 for hard programs).
-fn elastic_violation(tp: &TrajectoryProgram, result: &MathematicalProgramResult) -> f64 {
-    tp.knots
-        .iter()
-        .chain(&tp.between)
-        .flat_map(|k| k.slacks.iter())
-        .map(|s| result.x()[s.index()])
-        .fold(0.0, f64::max)
-}
-
-/// The configuration at every knot.
-fn trajectory_of(tp: &TrajectoryProgram, r: &MathematicalProgramResult) -> Vec<Vec<f64>> {
-    (0..tp.q.rows())
-        .map(|t| r.get_solution(&tp.q.row(t)).as_slice().to_vec())
-        .collect()
 }
 
 #[cfg(test)]

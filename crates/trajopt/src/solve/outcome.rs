@@ -1,12 +1,13 @@
 //! What a solve reports: the offsets the solver reached, the bodies'
 //! poses and faces for the viewer, and the exact clearance per pair.
 
+use super::{SolveOptions, SolveOutcome, Tally};
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
-use crate::problem::TrajectoryProgram;
-use crate::report::{BodyJson, BodyKindJson, PairJson, PoseJson};
+use crate::problem::{SubKnot, TrajectoryProgram};
+use crate::report::{BodyJson, BodyKindJson, PairJson, PoseJson, SolveReport};
 use crate::scene::{BodyKind, Scene};
-use crate::verify::Verification;
+use crate::verify::{Verification, verify};
 use mott_program::MathematicalProgramResult;
 use nalgebra::Vector3;
 
@@ -89,7 +90,7 @@ fn ordered_face(poly: &mott_geometry::Polytope, facet: usize) -> Vec<usize> {
     with_angle.into_iter().map(|(_, i)| i).collect()
 }
 
-pub(super) fn body_reports(
+fn body_reports(
     scene: &Scene,
     bodies: &[CollisionBody],
     trajectory: &[Vec<f64>],
@@ -123,7 +124,7 @@ pub(super) fn body_reports(
         .collect())
 }
 
-pub(super) fn pair_reports(scene: &Scene, v: &Verification, phi: &[Vec<f64>]) -> Vec<PairJson> {
+fn pair_reports(scene: &Scene, v: &Verification, phi: &[Vec<f64>]) -> Vec<PairJson> {
     scene
         .pairs
         .iter()
@@ -141,4 +142,160 @@ pub(super) fn pair_reports(scene: &Scene, v: &Verification, phi: &[Vec<f64>]) ->
             certified: v.certified[p].iter().all(|&c| c),
         })
         .collect()
+}
+
+/// Elastic slacks up to this are zero (m): the solver's own feasibility
+/// tolerance.
+pub(super) const SLACK_TOLERANCE: f64 = 1e-6;
+
+/// A round's solution with its exact verification and what the report
+/// needs of it.
+pub(super) struct VerifiedRound {
+    pub(super) result: MathematicalProgramResult,
+    pub(super) verification: Verification,
+    /// The solver's offsets, per pair and knot ([`offsets`]).
+    pub(super) phi: Vec<Vec<f64>>,
+    /// The sub-knots of the round's program.
+    pub(super) subknots: Vec<SubKnot>,
+    pub(super) trajectory: Vec<Vec<f64>>,
+    /// The largest elastic slack (m): how far an offset is below its margin.
+    pub(super) violation: f64,
+}
+
+impl VerifiedRound {
+    /// Verifies the trajectory of `result`, a solve of `tp` (whose
+    /// sub-knots are `subknots`), on the exact polytopes.
+    pub(super) fn new(
+        scene: &Scene,
+        tp: &TrajectoryProgram,
+        result: MathematicalProgramResult,
+        subknots: &[SubKnot],
+    ) -> Result<Self, TrajoptError> {
+        let trajectory = trajectory_of(tp, &result);
+        let verification = verify(scene, &trajectory)?;
+        let phi = offsets(tp, &result, scene.pairs.len())?;
+        let violation = elastic_violation(tp, &result);
+        Ok(Self {
+            result,
+            verification,
+            phi,
+            subknots: subknots.to_vec(),
+            trajectory,
+            violation,
+        })
+    }
+}
+
+/// The largest elastic slack of a solution (0 for hard programs).
+fn elastic_violation(tp: &TrajectoryProgram, result: &MathematicalProgramResult) -> f64 {
+    tp.knots
+        .iter()
+        .chain(&tp.between)
+        .flat_map(|k| k.slacks.iter())
+        .map(|s| result.x()[s.index()])
+        .fold(0.0, f64::max)
+}
+
+/// The configuration at every knot.
+pub(super) fn trajectory_of(
+    tp: &TrajectoryProgram,
+    r: &MathematicalProgramResult,
+) -> Vec<Vec<f64>> {
+    (0..tp.q.rows())
+        .map(|t| r.get_solution(&tp.q.row(t)).as_slice().to_vec())
+        .collect()
+}
+
+/// The outcome of an attempt that returns `round` (the last round that
+/// solved, or the failed first one), `failure` being the failed round that
+/// ended the attempt, if one did; `tally` holds the counts of the attempt
+/// and of those before it.
+///
+/// Success in safe mode is the exact verification's certificate; without
+/// it, the program's own condition `phi >= margin` with no elastic slack
+/// left.
+#[allow(clippy::too_many_arguments)] // what the report says, each used
+pub(super) fn outcome(
+    scene: &Scene,
+    options: &SolveOptions,
+    outer: bool,
+    active_distance: Option<f64>,
+    bodies: &[CollisionBody],
+    round: VerifiedRound,
+    failure: Option<&MathematicalProgramResult>,
+    tally: Tally,
+) -> Result<SolveOutcome, TrajoptError> {
+    let VerifiedRound {
+        result,
+        verification,
+        phi,
+        subknots,
+        trajectory,
+        violation,
+    } = round;
+    let safe_ok = if options.safe {
+        verification.is_safe()
+    } else {
+        violation <= SLACK_TOLERANCE
+    };
+    let success = result.is_success() && safe_ok;
+    let reason = |f: &MathematicalProgramResult| f.failure_reason().unwrap_or_default();
+    let failure = if !result.is_success() {
+        result.failure_reason()
+    } else if !options.safe && !safe_ok {
+        Some(match failure {
+            Some(f) => format!(
+                "the elastic solution leaves offsets below their margins by up to {violation:.3e} m, and the round with the slacks fixed at zero failed ({})",
+                reason(f)
+            ),
+            None => format!(
+                "the offsets stay below their margins by up to {violation:.3e} m (elastic slack)"
+            ),
+        })
+    } else if !safe_ok {
+        Some(match failure {
+            Some(f) => format!(
+                "a repair round failed ({}); the last solved round is not certified: minimum exact clearance {:.3e} m",
+                reason(f),
+                verification.min_overall()
+            ),
+            None => format!(
+                "the exact clearance is not certified non-negative after {} round(s): minimum {:.3e} m",
+                tally.rounds,
+                verification.min_overall()
+            ),
+        })
+    } else {
+        None
+    };
+    let report = SolveReport {
+        scene: scene.name.clone(),
+        method: options.method.name().into(),
+        rho: scene.rho,
+        smoothing: scene.smoothing.name().into(),
+        safe: options.safe,
+        outer_sets: outer,
+        active_distance,
+        success,
+        status: result.solution_result().to_string(),
+        failure,
+        solve_ms: tally.started.elapsed().as_secs_f64() * 1e3,
+        iterations: tally.iterations,
+        rounds: tally.rounds,
+        cost: result.optimal_cost(),
+        min_exact_clearance: verification.min_overall(),
+        min_knot_clearance: verification.min_knot(),
+        variables: scene.variable_names(),
+        bodies: body_reports(scene, bodies, &trajectory)?,
+        trajectory,
+        pairs: pair_reports(scene, &verification, &phi),
+        convergence: tally.convergence,
+        first_attempt_failure: None,
+    };
+    Ok(SolveOutcome {
+        report,
+        verification,
+        result,
+        subknots,
+    })
 }
