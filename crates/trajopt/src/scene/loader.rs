@@ -9,7 +9,9 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use super::error::SceneError;
-use super::file::{BodyKindSpec, CollisionLinks, JointValues, RobotSpec, SceneFile, ShapeSpec};
+use super::file::{
+    BodyKindSpec, BodySpec, CollisionLinks, JointValues, RobotSpec, SceneFile, ShapeSpec,
+};
 use super::{BodyKind, CoordinateKind, Scene, SceneBody, WORLD};
 
 /// Reads scene files. Where a robot's `urdf` is looked up:
@@ -59,6 +61,62 @@ struct PendingBody {
     kind: BodyKind,
     link: String,
     polytope: Polytope,
+}
+
+/// What the bodies and robots of a file add before the model is built.
+struct Collected<'o> {
+    origin: &'o str,
+    /// The scene's kinematic model, under construction.
+    builder: ModelBuilder,
+    /// The bodies, their links known by name.
+    pending: Vec<PendingBody>,
+    /// Where each body name was defined, for duplicate messages.
+    body_at: HashMap<String, String>,
+    /// Where each robot name was defined.
+    robot_at: HashMap<String, String>,
+    /// Endpoint values by scene variable name.
+    values: HashMap<String, (f64, f64)>,
+}
+
+impl<'o> Collected<'o> {
+    /// Nothing but the world link yet.
+    fn new(origin: &'o str) -> Self {
+        let mut builder = ModelBuilder::with_source(origin);
+        builder.add_link(WORLD);
+        Self {
+            origin,
+            builder,
+            pending: Vec::new(),
+            body_at: HashMap::new(),
+            robot_at: HashMap::new(),
+            values: HashMap::new(),
+        }
+    }
+
+    /// Records body `name`, defined at `at`; an error if it was defined
+    /// before.
+    fn add_name(&mut self, name: &str, at: &str) -> Result<(), SceneError> {
+        if let Some(first) = self.body_at.get(name) {
+            return Err(SceneError::Duplicate {
+                origin: self.origin.to_owned(),
+                path: at.to_owned(),
+                what: "body",
+                name: name.to_owned(),
+                message: format!("is already defined at {first}"),
+            });
+        }
+        self.body_at.insert(name.to_owned(), at.to_owned());
+        Ok(())
+    }
+}
+
+/// Each body's index by name.
+fn body_index(bodies: &[SceneBody]) -> HashMap<&str, usize> {
+    bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| (b.name.as_str(), k))
+        .collect()
 }
 
 impl SceneLoader {
@@ -328,9 +386,60 @@ impl Builder<'_> {
         Ok(())
     }
 
+    /// The scene of `file`, every check done, in the order of the file:
+    /// the header, the bodies, the robots, the groups, the pairs, the
+    /// endpoints and step limits, then [`Scene::validate`] (reachability,
+    /// collision-free ends).
     fn build(&self, file: &SceneFile) -> Result<Scene, SceneError> {
+        self.check_header(file)?;
+        let mut collected = Collected::new(self.origin);
+        for (i, b) in file.bodies.iter().enumerate() {
+            self.add_body(&mut collected, i, b)?;
+        }
+        for (r, spec) in file.robots.iter().enumerate() {
+            self.add_robot_spec(&mut collected, r, spec)?;
+        }
+        let Collected {
+            builder,
+            pending,
+            body_at,
+            values,
+            ..
+        } = collected;
+        let model = builder.build().map_err(|source| SceneError::Kinematics {
+            origin: self.origin.to_owned(),
+            context: "the scene's kinematic model".to_owned(),
+            source: Box::new(source),
+        })?;
+        let bodies = self.place_bodies(&model, pending)?;
+        let groups = self.groups(file, &body_at, &bodies)?;
+        let pairs = self.pairs(file, &model, &bodies, &groups)?;
+        let (start, goal) = self.endpoints(&model, &values)?;
+        let mut scene = Scene {
+            name: file.name.clone(),
+            description: file.description.clone(),
+            source: self.origin.to_owned(),
+            knots: file.knots,
+            rho: file.rho,
+            smoothing: file.smoothing.map(Smoothing::from).unwrap_or_default(),
+            lower: model.lower_limits(),
+            upper: model.upper_limits(),
+            model,
+            bodies,
+            pairs,
+            start,
+            goal,
+            step_limits: Vec::new(),
+        };
+        scene.step_limits = self.step_limits(file, &scene)?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// The checks that need no model: kind, format, name, knots, `rho`
+    /// and step limits (reported even when a URDF is missing).
+    fn check_header(&self, file: &SceneFile) -> Result<(), SceneError> {
         let origin = self.origin;
-        // Header.
         match file.kind.as_deref() {
             None | Some("trajectory") => {}
             Some("static") => {
@@ -385,220 +494,237 @@ impl Builder<'_> {
                 }
             }
         }
+        Ok(())
+    }
 
-        let mut builder = ModelBuilder::with_source(origin);
-        builder.add_link(WORLD);
-        let mut pending: Vec<PendingBody> = Vec::new();
-        // Where each body name was defined, for duplicate messages.
-        let mut body_at: HashMap<String, String> = HashMap::new();
-        let mut add_name = |name: &str, at: &str| -> Result<(), SceneError> {
-            if let Some(first) = body_at.get(name) {
-                return Err(SceneError::Duplicate {
-                    origin: origin.to_owned(),
-                    path: at.to_owned(),
-                    what: "body",
-                    name: name.to_owned(),
-                    message: format!("is already defined at {first}"),
-                });
-            }
-            body_at.insert(name.to_owned(), at.to_owned());
-            Ok(())
-        };
-        // Endpoint values by scene variable name.
-        let mut values: HashMap<String, (f64, f64)> = HashMap::new();
-
-        for (i, b) in file.bodies.iter().enumerate() {
-            let at = format!("bodies[{i}]");
-            self.check_name(&format!("{at}.name"), "body", &b.name)?;
-            add_name(&b.name, &at)?;
-            let polytope = self.polytope(&format!("{at}.shape"), &b.name, &b.shape)?;
-            let kind = match b.kind {
-                BodyKindSpec::Free => {
-                    if b.pose.is_some() {
-                        return Err(self.invalid(
-                            format!("{at}.pose"),
-                            format!("free body `{}`: `pose` is for static bodies; a free body has `start` and `goal`", b.name),
-                        ));
-                    }
-                    let (Some(start), Some(goal)) = (b.start, b.goal) else {
-                        let missing = if b.start.is_none() { "start" } else { "goal" };
-                        return Err(self.invalid(
-                            format!("{at}.{missing}"),
-                            format!(
-                                "free body `{}` needs `{missing}` ([x, y, z, roll, pitch, yaw])",
-                                b.name
-                            ),
-                        ));
-                    };
-                    self.finite_all(&format!("{at}.start"), &start)?;
-                    self.finite_all(&format!("{at}.goal"), &goal)?;
-                    for (c, coord) in ["x", "y", "z", "roll", "pitch", "yaw"].iter().enumerate() {
-                        values.insert(format!("{}.{coord}", b.name), (start[c], goal[c]));
-                    }
-                    builder.add_free_body(&b.name, WORLD, Vec::new());
-                    BodyKind::Free
-                }
-                BodyKindSpec::Static => {
-                    if b.start.is_some() || b.goal.is_some() {
-                        let which = if b.start.is_some() { "start" } else { "goal" };
-                        return Err(self.invalid(
-                            format!("{at}.{which}"),
-                            format!("static body `{}`: `{which}` is for free bodies; a static body has `pose`", b.name),
-                        ));
-                    }
-                    let Some(pose) = b.pose else {
-                        return Err(self.invalid(
-                            format!("{at}.pose"),
-                            format!(
-                                "static body `{}` needs `pose` ([x, y, z, roll, pitch, yaw])",
-                                b.name
-                            ),
-                        ));
-                    };
-                    let t = self.pose(&format!("{at}.pose"), &pose)?;
-                    builder.add_link(&b.name);
-                    builder.add_joint(JointSpec::fixed(
-                        &format!("{}.fixed", b.name),
-                        WORLD,
-                        &b.name,
-                        t,
+    /// Free or static body `i` of the file: its name, shape and, for a
+    /// free body, its six variables' start and goal.
+    fn add_body(
+        &self,
+        collected: &mut Collected,
+        i: usize,
+        b: &BodySpec,
+    ) -> Result<(), SceneError> {
+        let at = format!("bodies[{i}]");
+        self.check_name(&format!("{at}.name"), "body", &b.name)?;
+        collected.add_name(&b.name, &at)?;
+        let Collected {
+            builder,
+            pending,
+            values,
+            ..
+        } = collected;
+        let polytope = self.polytope(&format!("{at}.shape"), &b.name, &b.shape)?;
+        let kind = match b.kind {
+            BodyKindSpec::Free => {
+                if b.pose.is_some() {
+                    return Err(self.invalid(
+                        format!("{at}.pose"),
+                        format!("free body `{}`: `pose` is for static bodies; a free body has `start` and `goal`", b.name),
                     ));
-                    BodyKind::Static
                 }
-            };
-            pending.push(PendingBody {
-                name: b.name.clone(),
-                kind,
-                link: b.name.clone(),
-                polytope,
+                let (Some(start), Some(goal)) = (b.start, b.goal) else {
+                    let missing = if b.start.is_none() { "start" } else { "goal" };
+                    return Err(self.invalid(
+                        format!("{at}.{missing}"),
+                        format!(
+                            "free body `{}` needs `{missing}` ([x, y, z, roll, pitch, yaw])",
+                            b.name
+                        ),
+                    ));
+                };
+                self.finite_all(&format!("{at}.start"), &start)?;
+                self.finite_all(&format!("{at}.goal"), &goal)?;
+                for (c, coord) in ["x", "y", "z", "roll", "pitch", "yaw"].iter().enumerate() {
+                    values.insert(format!("{}.{coord}", b.name), (start[c], goal[c]));
+                }
+                builder.add_free_body(&b.name, WORLD, Vec::new());
+                BodyKind::Free
+            }
+            BodyKindSpec::Static => {
+                if b.start.is_some() || b.goal.is_some() {
+                    let which = if b.start.is_some() { "start" } else { "goal" };
+                    return Err(self.invalid(
+                        format!("{at}.{which}"),
+                        format!("static body `{}`: `{which}` is for free bodies; a static body has `pose`", b.name),
+                    ));
+                }
+                let Some(pose) = b.pose else {
+                    return Err(self.invalid(
+                        format!("{at}.pose"),
+                        format!(
+                            "static body `{}` needs `pose` ([x, y, z, roll, pitch, yaw])",
+                            b.name
+                        ),
+                    ));
+                };
+                let t = self.pose(&format!("{at}.pose"), &pose)?;
+                builder.add_link(&b.name);
+                builder.add_joint(JointSpec::fixed(
+                    &format!("{}.fixed", b.name),
+                    WORLD,
+                    &b.name,
+                    t,
+                ));
+                BodyKind::Static
+            }
+        };
+        pending.push(PendingBody {
+            name: b.name.clone(),
+            kind,
+            link: b.name.clone(),
+            polytope,
+        });
+        Ok(())
+    }
+
+    /// Robot `r` of the file: its URDF under its prefix and base, its
+    /// collision links as bodies, its joints' start and goal.
+    fn add_robot_spec(
+        &self,
+        collected: &mut Collected,
+        r: usize,
+        spec: &RobotSpec,
+    ) -> Result<(), SceneError> {
+        let origin = self.origin;
+        let at = format!("robots[{r}]");
+        self.check_name(&format!("{at}.name"), "robot", &spec.name)?;
+        if let Some(first) = collected.robot_at.get(spec.name.as_str()) {
+            return Err(SceneError::Duplicate {
+                origin: origin.to_owned(),
+                path: at,
+                what: "robot",
+                name: spec.name.clone(),
+                message: format!("is already defined at {first}"),
             });
         }
-
-        let mut robot_at: HashMap<&str, String> = HashMap::new();
-        for (r, spec) in file.robots.iter().enumerate() {
-            let at = format!("robots[{r}]");
-            self.check_name(&format!("{at}.name"), "robot", &spec.name)?;
-            if let Some(first) = robot_at.get(spec.name.as_str()) {
-                return Err(SceneError::Duplicate {
+        collected.robot_at.insert(spec.name.clone(), at.clone());
+        let base = match &spec.base {
+            Some(p) => self.pose(&format!("{at}.base"), p)?,
+            None => Transform::identity(),
+        };
+        let robot = self.loader.load_urdf(
+            &spec.urdf,
+            self.base_dir,
+            origin,
+            &format!("{at}.urdf"),
+            &spec.name,
+        )?;
+        add_robot(&mut collected.builder, &robot, &spec.prefix, base).map_err(|source| {
+            SceneError::Kinematics {
+                origin: origin.to_owned(),
+                context: format!("{at}: robot `{}`", spec.name),
+                source: Box::new(source),
+            }
+        })?;
+        let link_ids = self.collision_link_ids(&at, spec, &robot)?;
+        for (k, &l) in link_ids.iter().enumerate() {
+            let link_name = format!("{}{}", spec.prefix, robot.links()[l].name);
+            let polys = robot
+                .link_polytopes(l)
+                .map_err(|source| SceneError::Kinematics {
                     origin: origin.to_owned(),
-                    path: at,
-                    what: "robot",
-                    name: spec.name.clone(),
-                    message: format!("is already defined at {first}"),
+                    context: format!("{at}: robot `{}`, collision geometry", spec.name),
+                    source: Box::new(source),
+                })?;
+            let several = polys.len() > 1;
+            for (e, polytope) in polys.into_iter().enumerate() {
+                let name = if several {
+                    format!("{link_name}#{e}")
+                } else {
+                    link_name.clone()
+                };
+                collected.add_name(&name, &format!("{at}.collision_links[{k}]"))?;
+                // The robot's root `world` is the scene's world link.
+                let link = if link_name == WORLD && robot.links()[l].parent.is_none() {
+                    WORLD.to_owned()
+                } else {
+                    link_name.clone()
+                };
+                collected.pending.push(PendingBody {
+                    name,
+                    kind: BodyKind::RobotLink,
+                    link,
+                    polytope,
                 });
             }
-            robot_at.insert(&spec.name, at.clone());
-            let base = match &spec.base {
-                Some(p) => self.pose(&format!("{at}.base"), p)?,
-                None => Transform::identity(),
-            };
-            let robot = self.loader.load_urdf(
-                &spec.urdf,
-                self.base_dir,
-                origin,
-                &format!("{at}.urdf"),
-                &spec.name,
-            )?;
-            add_robot(&mut builder, &robot, &spec.prefix, base).map_err(|source| {
-                SceneError::Kinematics {
-                    origin: origin.to_owned(),
-                    context: format!("{at}: robot `{}`", spec.name),
-                    source: Box::new(source),
-                }
-            })?;
-            // Collision bodies.
-            let link_ids: Vec<usize> = match &spec.collision_links {
-                CollisionLinks::All => (0..robot.num_links())
-                    .filter(|&l| !robot.links()[l].collisions.is_empty())
-                    .collect(),
-                CollisionLinks::Only(names) => {
-                    let mut ids = Vec::with_capacity(names.len());
-                    for (k, n) in names.iter().enumerate() {
-                        let path = format!("{at}.collision_links[{k}]");
-                        let id = robot
-                            .link_id(n)
-                            .ok()
-                            .or_else(|| {
-                                n.strip_prefix(spec.prefix.as_str())
-                                    .filter(|_| !spec.prefix.is_empty())
-                                    .and_then(|s| robot.link_id(s).ok())
-                            })
-                            .ok_or_else(|| SceneError::UnknownName {
-                                origin: origin.to_owned(),
-                                path: path.clone(),
-                                what: "link",
-                                name: n.clone(),
-                                known: known_list(robot.links().iter().map(|l| l.name.as_str())),
-                            })?;
-                        if ids.contains(&id) {
-                            return Err(SceneError::Duplicate {
-                                origin: origin.to_owned(),
-                                path,
-                                what: "link",
-                                name: n.clone(),
-                                message: "is listed twice".to_owned(),
-                            });
-                        }
-                        if robot.links()[id].collisions.is_empty() {
-                            return Err(self.invalid(
-                                path,
-                                format!(
-                                    "link `{n}` of robot `{}` has no collision geometry",
-                                    spec.name
-                                ),
-                            ));
-                        }
-                        ids.push(id);
-                    }
-                    ids
-                }
-            };
-            for (k, &l) in link_ids.iter().enumerate() {
-                let link_name = format!("{}{}", spec.prefix, robot.links()[l].name);
-                let polys = robot
-                    .link_polytopes(l)
-                    .map_err(|source| SceneError::Kinematics {
-                        origin: origin.to_owned(),
-                        context: format!("{at}: robot `{}`, collision geometry", spec.name),
-                        source: Box::new(source),
-                    })?;
-                let several = polys.len() > 1;
-                for (e, polytope) in polys.into_iter().enumerate() {
-                    let name = if several {
-                        format!("{link_name}#{e}")
-                    } else {
-                        link_name.clone()
-                    };
-                    add_name(&name, &format!("{at}.collision_links[{k}]"))?;
-                    // The robot's root `world` is the scene's world link.
-                    let link = if link_name == WORLD && robot.links()[l].parent.is_none() {
-                        WORLD.to_owned()
-                    } else {
-                        link_name.clone()
-                    };
-                    pending.push(PendingBody {
-                        name,
-                        kind: BodyKind::RobotLink,
-                        link,
-                        polytope,
-                    });
-                }
-            }
-            // Endpoints.
-            let start = self.joint_values(&format!("{at}.start"), spec, &robot, &spec.start)?;
-            let goal = self.joint_values(&format!("{at}.goal"), spec, &robot, &spec.goal)?;
-            for (k, v) in robot.variables().iter().enumerate() {
-                values.insert(format!("{}{}", spec.prefix, v.name), (start[k], goal[k]));
-            }
         }
+        // Endpoints.
+        let start = self.joint_values(&format!("{at}.start"), spec, &robot, &spec.start)?;
+        let goal = self.joint_values(&format!("{at}.goal"), spec, &robot, &spec.goal)?;
+        for (k, v) in robot.variables().iter().enumerate() {
+            collected
+                .values
+                .insert(format!("{}{}", spec.prefix, v.name), (start[k], goal[k]));
+        }
+        Ok(())
+    }
 
-        let model = builder.build().map_err(|source| SceneError::Kinematics {
-            origin: origin.to_owned(),
-            context: "the scene's kinematic model".to_owned(),
-            source: Box::new(source),
-        })?;
+    /// The robot's links that carry collision bodies: all those with
+    /// collision geometry, or the listed ones (by URDF name, or with the
+    /// robot's prefix).
+    fn collision_link_ids(
+        &self,
+        at: &str,
+        spec: &RobotSpec,
+        robot: &Model,
+    ) -> Result<Vec<usize>, SceneError> {
+        let origin = self.origin;
+        Ok(match &spec.collision_links {
+            CollisionLinks::All => (0..robot.num_links())
+                .filter(|&l| !robot.links()[l].collisions.is_empty())
+                .collect(),
+            CollisionLinks::Only(names) => {
+                let mut ids = Vec::with_capacity(names.len());
+                for (k, n) in names.iter().enumerate() {
+                    let path = format!("{at}.collision_links[{k}]");
+                    let id = robot
+                        .link_id(n)
+                        .ok()
+                        .or_else(|| {
+                            n.strip_prefix(spec.prefix.as_str())
+                                .filter(|_| !spec.prefix.is_empty())
+                                .and_then(|s| robot.link_id(s).ok())
+                        })
+                        .ok_or_else(|| SceneError::UnknownName {
+                            origin: origin.to_owned(),
+                            path: path.clone(),
+                            what: "link",
+                            name: n.clone(),
+                            known: known_list(robot.links().iter().map(|l| l.name.as_str())),
+                        })?;
+                    if ids.contains(&id) {
+                        return Err(SceneError::Duplicate {
+                            origin: origin.to_owned(),
+                            path,
+                            what: "link",
+                            name: n.clone(),
+                            message: "is listed twice".to_owned(),
+                        });
+                    }
+                    if robot.links()[id].collisions.is_empty() {
+                        return Err(self.invalid(
+                            path,
+                            format!(
+                                "link `{n}` of robot `{}` has no collision geometry",
+                                spec.name
+                            ),
+                        ));
+                    }
+                    ids.push(id);
+                }
+                ids
+            }
+        })
+    }
 
-        // Bodies on their links.
+    /// The bodies on their links of the built `model`.
+    fn place_bodies(
+        &self,
+        model: &Model,
+        pending: Vec<PendingBody>,
+    ) -> Result<Vec<SceneBody>, SceneError> {
+        let origin = self.origin;
         let mut bodies = Vec::with_capacity(pending.len());
         for p in pending {
             let link = model
@@ -615,13 +741,19 @@ impl Builder<'_> {
                 polytope: p.polytope,
             });
         }
-        let body_index: HashMap<&str, usize> = bodies
-            .iter()
-            .enumerate()
-            .map(|(k, b)| (b.name.as_str(), k))
-            .collect();
+        Ok(bodies)
+    }
 
-        // Groups.
+    /// The file's groups as body indices; `body_at` says where each body
+    /// name was defined (a group may not reuse one).
+    fn groups<'f>(
+        &self,
+        file: &'f SceneFile,
+        body_at: &HashMap<String, String>,
+        bodies: &[SceneBody],
+    ) -> Result<HashMap<&'f str, Vec<usize>>, SceneError> {
+        let origin = self.origin;
+        let body_index = body_index(bodies);
         let mut groups: HashMap<&str, Vec<usize>> = HashMap::new();
         for (g, members) in &file.groups.0 {
             let at = format!("groups.{g}");
@@ -665,8 +797,22 @@ impl Builder<'_> {
             }
             groups.insert(g.as_str(), ids);
         }
+        Ok(groups)
+    }
 
-        // Pairs.
+    /// The collision pairs: each entry of the file names two bodies or
+    /// groups; a group stands for each of its bodies. Pairs that never
+    /// move relative to each other are left out of a group's pairs and are
+    /// an error when named alone.
+    fn pairs(
+        &self,
+        file: &SceneFile,
+        model: &Model,
+        bodies: &[SceneBody],
+        groups: &HashMap<&str, Vec<usize>>,
+    ) -> Result<Vec<(usize, usize)>, SceneError> {
+        let origin = self.origin;
+        let body_index = body_index(bodies);
         let fixed = |i: usize, j: usize| {
             let (li, lj) = (bodies[i].link, bodies[j].link);
             li == lj || (model.chain(li).is_empty() && model.chain(lj).is_empty())
@@ -748,8 +894,15 @@ impl Builder<'_> {
                 ));
             }
         }
+        Ok(pairs)
+    }
 
-        // Variables: endpoints, step limits, position limits.
+    /// Every variable's start and goal, in the model's order.
+    fn endpoints(
+        &self,
+        model: &Model,
+        values: &HashMap<String, (f64, f64)>,
+    ) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
         let n = model.num_variables();
         let mut start = Vec::with_capacity(n);
         let mut goal = Vec::with_capacity(n);
@@ -763,22 +916,13 @@ impl Builder<'_> {
             start.push(s);
             goal.push(g);
         }
-        let mut scene = Scene {
-            name: file.name.clone(),
-            description: file.description.clone(),
-            source: origin.to_owned(),
-            knots: file.knots,
-            rho: file.rho,
-            smoothing: file.smoothing.map(Smoothing::from).unwrap_or_default(),
-            lower: model.lower_limits(),
-            upper: model.upper_limits(),
-            model,
-            bodies,
-            pairs,
-            start,
-            goal,
-            step_limits: Vec::new(),
-        };
+        Ok((start, goal))
+    }
+
+    /// Every coordinate's step limit: `dlin` for translations, `dang` for
+    /// angles.
+    fn step_limits(&self, file: &SceneFile, scene: &Scene) -> Result<Vec<f64>, SceneError> {
+        let n = scene.num_variables();
         let names = scene.variable_names();
         let mut step_limits = Vec::with_capacity(n);
         for (k, kind) in scene.coordinate_kinds().into_iter().enumerate() {
@@ -797,9 +941,7 @@ impl Builder<'_> {
             };
             step_limits.push(limit);
         }
-        scene.step_limits = step_limits;
-        scene.validate()?;
-        Ok(scene)
+        Ok(step_limits)
     }
 
     /// A robot's start or goal in the URDF's variable order.
