@@ -46,6 +46,21 @@ pub struct PoseJson {
     pub rotation: [[f64; 3]; 3],
 }
 
+/// The pose's translation and rotation matrix.
+impl From<&mott_geometry::Pose> for PoseJson {
+    fn from(p: &mott_geometry::Pose) -> Self {
+        let r = p.rotation_matrix();
+        PoseJson {
+            translation: [p.translation.x, p.translation.y, p.translation.z],
+            rotation: [
+                [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+                [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+                [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+            ],
+        }
+    }
+}
+
 /// What a body is in the scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

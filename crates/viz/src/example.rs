@@ -51,18 +51,6 @@ fn cuboid(h: [f64; 3]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-fn pose_json(p: &GPose) -> PoseJson {
-    let r = p.rotation.matrix();
-    PoseJson {
-        translation: [p.translation.x, p.translation.y, p.translation.z],
-        rotation: [
-            [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
-            [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
-            [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
-        ],
-    }
-}
-
 fn convergence(rounds: &[usize]) -> Vec<IterationJson> {
     let mut out = Vec::new();
     for (round, &n) in rounds.iter().enumerate() {
@@ -185,13 +173,13 @@ pub fn example_report() -> SolveReport {
         let arc = (std::f64::consts::PI * t).sin();
         let pa = GPose::from_xyz_rpy(-0.8 + 1.6 * t, 0.0, 0.32 * arc, 0.0, 0.0, 0.6 * arc);
         let pb = GPose::from_xyz_rpy(0.8 - 1.6 * t, 0.05, -0.32 * arc, 0.3 * arc, 0.0, 0.0);
-        a.0.poses.push(pose_json(&pa));
-        b.0.poses.push(pose_json(&pb));
+        a.0.poses.push(PoseJson::from(&pa));
+        b.0.poses.push(PoseJson::from(&pb));
     }
-    block.0.poses.push(pose_json(&GPose::from_xyz_rpy(
+    block.0.poses.push(PoseJson::from(&GPose::from_xyz_rpy(
         0.0, 0.55, 0.0, 0.0, 0.0, 0.3,
     )));
-    rock.0.poses.push(pose_json(&GPose::from_xyz_rpy(
+    rock.0.poses.push(PoseJson::from(&GPose::from_xyz_rpy(
         0.1, -0.6, 0.1, 0.0, 0.0, 0.0,
     )));
     for body in [&mut a.0, &mut b.0, &mut block.0, &mut rock.0] {
@@ -228,10 +216,10 @@ pub fn example_arm_report() -> SolveReport {
         let elbow = base + r1 * Vector3::new(0.0, 0.0, 0.4);
         let r2 = r1 * Rotation3::from_euler_angles(0.0, q2 + 0.6, 0.0);
         let p2 = GPose::new(r2, elbow + r2 * Vector3::new(0.0, 0.0, 0.15));
-        upper.0.poses.push(pose_json(&p1));
-        lower.0.poses.push(pose_json(&p2));
+        upper.0.poses.push(PoseJson::from(&p1));
+        lower.0.poses.push(PoseJson::from(&p2));
     }
-    post.0.poses.push(pose_json(&GPose::from_xyz_rpy(
+    post.0.poses.push(PoseJson::from(&GPose::from_xyz_rpy(
         0.45, 0.0, 0.35, 0.0, 0.0, 0.0,
     )));
     for body in [&mut upper.0, &mut lower.0, &mut post.0] {

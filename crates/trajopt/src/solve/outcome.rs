@@ -58,18 +58,6 @@ pub(super) fn offsets(
     Ok(phi)
 }
 
-fn pose_json(p: &mott_geometry::Pose) -> PoseJson {
-    let r = p.rotation_matrix();
-    PoseJson {
-        translation: [p.translation.x, p.translation.y, p.translation.z],
-        rotation: [
-            [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
-            [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
-            [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
-        ],
-    }
-}
-
 /// Facet vertex indices ordered counter-clockwise seen from outside.
 fn ordered_face(poly: &mott_geometry::Polytope, facet: usize) -> Vec<usize> {
     let n = poly.normals()[facet];
@@ -117,7 +105,7 @@ fn body_reports(
                     .filter(|&f| poly.facet_vertices()[f].len() >= 3)
                     .map(|f| ordered_face(poly, f))
                     .collect(),
-                poses: poses.iter().map(|p| pose_json(&p[b])).collect(),
+                poses: poses.iter().map(|p| PoseJson::from(&p[b])).collect(),
                 inset: bodies[b].inset,
             }
         })
