@@ -47,8 +47,9 @@ impl Nlp {
 
 /// The fewest pair-knots that the active set adds after the elastic first
 /// solve, overlapping there, for which that solve is done again from the
-/// start (the restart of [`ActiveSet`](super::ActiveSet)). A single one is repaired by the
-/// hard rounds like any other constraint: on the drone scene the first
+/// start (the restart of [`ActiveSet`](super::ActiveSet)). A single one is
+/// repaired by the hard rounds like any other constraint: on the drone
+/// scene the first
 /// solve left one (the wedge at knot 19, 3.3 cm deep), and going on took
 /// 35 iterations where the restart took 62; over the sweep's drone family
 /// 10773 iterations against 12560 (median 85 against 90.5, 90th
@@ -230,27 +231,24 @@ fn remargined(
 /// the last stage's trajectory (`None`: the user's start) and result.
 type StagesEnd = (Option<Vec<Vec<f64>>>, Option<MathematicalProgramResult>);
 
-/// The continuation `stages` in order, each from the trajectory of the one
-/// before it (the first from the user's start), with the base `margins`
-/// and no sub-knots; returns the last stage's trajectory and result (none
-/// without stages).
-#[allow(clippy::too_many_arguments)] // the attempt's state that the stages use
+/// The continuation `stages` in order, each on the programs of `base`
+/// (the attempt's) with the stage's bodies, from the trajectory of the
+/// stage before it (the first from the user's start), with the base
+/// `margins` and no sub-knots; returns the last stage's trajectory and
+/// result (none without stages).
 fn solve_stages(
-    scene: &Scene,
-    options: &SolveOptions,
+    base: &Builder,
     outer: bool,
-    model: &Arc<Model>,
     margins: &[Vec<f64>],
-    active: Option<&[Vec<bool>]>,
     stages: &[Stage],
     solver: &Nlp,
     tally: &mut Tally,
     progress: &mut dyn FnMut(&ProgressEvent),
 ) -> Result<StagesEnd, TrajoptError> {
-    let mut guess: Option<Vec<Vec<f64>>> = options.initial_guess.clone();
+    let mut guess: Option<Vec<Vec<f64>>> = base.options.initial_guess.clone();
     let mut stage_result = None;
     for stage in stages {
-        let mut sc = scene.clone();
+        let mut sc = base.scene.clone();
         if let Some(sm) = stage.smoothing {
             sc = sc.with_smoothing(sm);
         }
@@ -260,10 +258,8 @@ fn solve_stages(
         let bodies = Arc::new(collision_bodies(&sc, stage.curvature_floor, outer)?);
         let builder = Builder {
             scene: &sc,
-            model,
             bodies: &bodies,
-            options,
-            active,
+            ..*base
         };
         let tp = builder.build(margins, guess.as_deref(), &[])?;
         let (_, r) = run_round(solver, &tp.prog, None, tally, progress)?;
@@ -308,19 +304,6 @@ pub(super) fn attempt(
     let active = active_pairs(scene, options, active_distance)?;
     let (solver, hard_solver) = solvers(options);
     let first_round = tally.rounds;
-    let (guess, stage_result) = solve_stages(
-        scene,
-        options,
-        outer,
-        &model,
-        &margins,
-        active.as_deref(),
-        stages,
-        &solver,
-        &mut tally,
-        progress,
-    )?;
-
     let bodies = match bodies {
         Some(b) => b,
         None => Arc::new(collision_bodies(scene, options.curvature_floor, outer)?),
@@ -332,6 +315,9 @@ pub(super) fn attempt(
         options,
         active: active.as_deref(),
     };
+    let (guess, stage_result) = solve_stages(
+        &builder, outer, &margins, stages, &solver, &mut tally, progress,
+    )?;
     let mut subknots: Vec<SubKnot> = if outer && options.safe && ss.crossing_subknots {
         crossing_subknots(scene, base)?
     } else {
