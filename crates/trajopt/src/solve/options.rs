@@ -79,9 +79,9 @@ pub struct SafeSettings {
 /// With a distance `d`, a pair gets a collision constraint at a knot only
 /// where its exact distance at the start (the initial guess or the
 /// straight line) is below `d`; the repair adds it at a knot (a
-/// [`SubKnot`](crate::problem::SubKnot) at `s = 0`) once a round brings it closer than `d` (if the
-/// elastic first solve drove such pairs into overlap, that solve is done
-/// again from the start with them). On dual_arm 39 of its 450
+/// [`SubKnot`](crate::problem::SubKnot) at `s = 0`) once a round brings it
+/// closer than `d` (if the elastic first solve drove such pairs into
+/// overlap, that solve is done again from the start with them). On dual_arm 39 of its 450
 /// pair-knots are within 5 cm at the solution; each of the others still
 /// costs the program 12 MOTT unknowns, 12 rows and a Newton solve per trial
 /// point.

@@ -1,5 +1,12 @@
-//! What a solve reports: the offsets the solver reached, the bodies'
-//! poses and faces for the viewer, and the exact clearance per pair.
+//! What an attempt returns: its last round verified on the exact polytopes
+//! ([`VerifiedRound`]), whether that is a success, the failure's text, and
+//! the [`SolveReport`] with the offsets `phi` per pair and knot, the exact
+//! clearance per pair and the bodies' poses and faces for the viewer.
+//!
+//! Success in safe mode is the verification's certificate (exact clearance
+//! `>= 0` at every knot and on every segment); without it, the program's
+//! own condition `phi >= m[p][t]` with every elastic slack at zero (up to
+//! [`SLACK_TOLERANCE`]).
 
 use super::{SolveOptions, SolveOutcome, Tally};
 use crate::bodies::CollisionBody;

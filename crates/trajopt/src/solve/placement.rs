@@ -10,10 +10,12 @@ use crate::scene::{BodyKind, Scene};
 
 /// `active[p][t]`: pair `p` is constrained at knot `t` from the first
 /// build. `None` (every pair everywhere) unless the active set has a
-/// distance `d` on this scene ([`ActiveSet::distance`](super::ActiveSet::distance)): then the pairs
-/// closer than `d` at the start's knots (the initial guess or the straight
-/// line) or, with [`SafeSettings::active_fastest_timing`](super::SafeSettings::active_fastest_timing), at the knots of
-/// the straight line at its fastest timing
+/// distance `d` on this scene
+/// ([`ActiveSet::distance`](super::ActiveSet::distance)): then the pairs
+/// closer than `d` at the start's knots (the initial guess or the
+/// straight line) or, with
+/// [`SafeSettings::active_fastest_timing`](super::SafeSettings::active_fastest_timing),
+/// at the knots of the straight line at its fastest timing
 /// ([`Scene::fastest_straight_line`]).
 pub(super) fn active_pairs(
     scene: &Scene,
@@ -50,10 +52,11 @@ pub(super) fn active_pairs(
     ))
 }
 
-/// The sub-knots of [`SafeSettings::crossing_subknots`](super::SafeSettings::crossing_subknots): for every pair of
-/// two free bodies, one at the middle (`s = 0.5`) of each segment where the
-/// pair overlaps at either end on the straight line at its fastest timing,
-/// with margin `margin`.
+/// The sub-knots of
+/// [`SafeSettings::crossing_subknots`](super::SafeSettings::crossing_subknots):
+/// for every pair of two free bodies, one at the middle (`s = 0.5`) of
+/// each segment where the pair overlaps at either end on the straight line
+/// at its fastest timing, with margin `margin`.
 pub(super) fn crossing_subknots(scene: &Scene, margin: f64) -> Result<Vec<SubKnot>, TrajoptError> {
     let free = |b: usize| scene.bodies[b].kind == BodyKind::Free;
     let crossing: Vec<usize> = (0..scene.pairs.len())

@@ -1,6 +1,23 @@
 //! The repair of the safe mode (step 3 of [`super`]): after a round's
 //! verification, raise the margins `m[p][t]` where the exact clearance is
 //! short, and add sub-knots where a segment is not certified.
+//!
+//! With inner sets a knot whose exact clearance `c` is below the target
+//! `c*` gets
+//!
+//! ```text
+//! m <- max(m + (c* - c) + step + m / 2,  inset + c* + step),   inset = phi - d
+//! ```
+//!
+//! where `inset` is how much the smoothed sets' offset `phi` overstates
+//! the exact distance `d` at that configuration ([`local_inset`]), so
+//! that `phi >= m` reads `d >= c*` where the constraint sits. A segment
+//! that conservative advancement does not certify gets sub-knots (the
+//! pair's constraint at configurations between its knots) at its deepest
+//! sample and at 0.25, 0.5, 0.75 of it, or, if it has them, their margins
+//! grow by the same rule. With outer sets the knots are safe and only the
+//! segments are repaired, with neighbour sub-knots beside a repaired
+//! segment ([`NEIGHBOUR_DISTANCE`]).
 
 use super::SafeSettings;
 use crate::bodies::CollisionBody;
