@@ -460,7 +460,12 @@ fn a_failed_continuation_is_retried_without_it() {
         .first_attempt_failure
         .as_deref()
         .unwrap_or("");
-    assert!(first.contains("not certified"), "{first}");
+    // Since the fourteenth session its last round is an elastic retry that
+    // comes back to the round before: the attempt ends as stalled.
+    assert!(
+        first.contains("not certified") || first.contains("stalled"),
+        "{first}"
+    );
 
     let scene = load_scene("dual_arm").unwrap();
     let mut options = SolveOptions {
@@ -486,6 +491,33 @@ fn a_failed_continuation_is_retried_without_it() {
         o.report.convergence.len(),
         o.report.iterations + o.report.rounds
     );
+}
+
+/// A first attempt whose repair stalls ends early: variant 62 of `mott
+/// sweep --seed 2` (inner sets, an end near an obstacle) came back to
+/// -39.8 mm after every failed hard round and its elastic retry, four
+/// times, until its 15 rounds ran out (2632 iterations in 21 solves with
+/// the retry). Since the fourteenth session the attempt stops at the first
+/// such return, and the retry through the curvature stage certifies the
+/// same trajectory (1627 iterations in 15 solves).
+#[test]
+fn a_stalled_repair_ends_the_attempt_early() {
+    let text = include_str!("data/drone_seed2_variant_62.json");
+    let scene = SceneLoader::new()
+        .load_str(text, "drone_seed2_variant_62.json", None)
+        .unwrap();
+    let o = run(&scene, &SolveOptions::default());
+    check_safe(&o, &scene);
+    let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
+    assert!(first.contains("stalled"), "{first}");
+    // The number of rounds of the first attempt, from its failure text.
+    let rounds: usize = first
+        .split("stalled after ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("the failure names its rounds");
+    assert!(rounds < 15, "{first}");
 }
 
 /// The iteration limit of the hard repair rounds applies to them only:

@@ -59,6 +59,12 @@ impl Nlp {
 /// (`docs/trajectory.md`, "The active set").
 const RESTART_MIN_OVERLAPS: usize = 2;
 
+/// How little the smallest exact clearance may move between two solved
+/// rounds, around a failed hard round and its elastic retry, for the
+/// attempt to have stalled (m). The repeats measured differ by 1e-11 m;
+/// rounds that make progress move it by millimetres.
+const STALL_TOLERANCE: f64 = 1e-6;
+
 /// The initial barrier parameter of a solve warm-started from the
 /// multipliers of a solve of the same program (other margins, or the
 /// continuation's bodies).
@@ -338,6 +344,8 @@ pub(super) fn attempt(
     let mut last_solved: Option<VerifiedRound> = None;
     // Only elastic first solves so far (the active set's restarts, below).
     let mut only_first_solves = true;
+    // The rounds came back to where they were (below).
+    let mut stalled = false;
     // The round returned, and the failure that ended the rounds, if any.
     let (returned, failure) = loop {
         let round_solver = match &hard_solver {
@@ -356,6 +364,7 @@ pub(super) fn attempt(
         // - the first solve with the scene's bodies, started from the
         //   continuation's trajectory: from the user's start (the initial
         //   guess or the straight line), as without continuation.
+        let mut elastic_retry = false;
         if !result.is_success() {
             let retry_from: Option<Option<&[Vec<f64>]>> = match &last_solved {
                 Some(last) if options.safe && options.elastic.is_some() => {
@@ -367,6 +376,7 @@ pub(super) fn attempt(
                 _ => None,
             };
             if let Some(start) = retry_from {
+                elastic_retry = last_solved.is_some();
                 tp = builder.build(&margins, start, &subknots)?;
                 (round, result) = run_round(&solver, &tp.prog, None, &mut tally, progress)?;
             }
@@ -388,8 +398,19 @@ pub(super) fn attempt(
             safe: safe_now,
             subknots: subknots.len(),
         });
+        // An elastic retry of a failed hard round that lands where the last
+        // solved round was, with no sub-knot added since, has stalled: the
+        // repair would raise the same margins and the hard round fail again
+        // (measured: drone variant 62 of `mott sweep --seed 2` came back to
+        // -39.8 mm four times, 1348 iterations, until its rounds ran out,
+        // and its retry through the curvature stage certified it).
+        stalled = elastic_retry
+            && last_solved.as_ref().is_some_and(|last| {
+                let moved = verified.verification.min_overall() - last.verification.min_overall();
+                moved.abs() <= STALL_TOLERANCE && last.subknots.len() == subknots.len()
+            });
         let done = if options.safe {
-            safe_now || tally.rounds - first_round >= ss.max_rounds + stages.len()
+            safe_now || stalled || tally.rounds - first_round >= ss.max_rounds + stages.len()
         } else {
             // Without the safe mode the program's own condition decides:
             // an elastic solution with offsets still below their margins
@@ -461,6 +482,7 @@ pub(super) fn attempt(
         &bodies,
         returned,
         failure.as_ref(),
+        stalled,
         tally,
     )
 }

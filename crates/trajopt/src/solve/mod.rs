@@ -55,7 +55,10 @@
 //!    of the same pair, where the pair comes within 0.15 m,
 //!    gets sub-knots too (*neighbour sub-knots*: the next round tends to
 //!    move the overlap there);
-//! 4. stop when every knot is clear and every segment certified.
+//! 4. stop when every knot is clear and every segment certified, or, as a
+//!    failure, after [`SafeSettings::max_rounds`] rounds or when the rounds
+//!    stall (a failed hard round's elastic retry comes back to the last
+//!    solved round's smallest exact clearance, with no sub-knot added).
 //!
 //! **Active set** ([`SafeSettings::active_set`], a distance `d`; by
 //! default 0.1 m in safe mode, [`ActiveSet::Auto`]):

@@ -203,8 +203,9 @@ pub(super) fn trajectory_of(
 
 /// The outcome of an attempt that returns `round` (the last round that
 /// solved, or the failed first one), `failure` being the failed round that
-/// ended the attempt, if one did; `tally` holds the counts of the attempt
-/// and of those before it.
+/// ended the attempt, if one did, and `stalled` whether its rounds came
+/// back to where they were; `tally` holds the counts of the attempt and of
+/// those before it.
 ///
 /// Success in safe mode is the exact verification's certificate; without
 /// it, the program's own condition `phi >= margin` with no elastic slack
@@ -218,6 +219,7 @@ pub(super) fn outcome(
     bodies: &[CollisionBody],
     round: VerifiedRound,
     failure: Option<&MathematicalProgramResult>,
+    stalled: bool,
     tally: Tally,
 ) -> Result<SolveOutcome, TrajoptError> {
     let VerifiedRound {
@@ -252,6 +254,11 @@ pub(super) fn outcome(
             Some(f) => format!(
                 "a repair round failed ({}); the last solved round is not certified: minimum exact clearance {:.3e} m",
                 reason(f),
+                verification.min_overall()
+            ),
+            None if stalled => format!(
+                "the repair stalled after {} round(s): a failed hard round's elastic retry came back to the last solved round (minimum exact clearance {:.3e} m, no new sub-knot)",
+                tally.rounds,
                 verification.min_overall()
             ),
             None => format!(
