@@ -2,7 +2,7 @@
 //! safe mode's rounds on the scene's bodies (solve, verify, repair), each
 //! round warm-started from the one before it.
 
-use super::outcome::{SLACK_TOLERANCE, VerifiedRound, outcome, trajectory_of};
+use super::outcome::{RoundsEnd, SLACK_TOLERANCE, VerifiedRound, outcome, trajectory_of};
 use super::placement::{active_pairs, crossing_subknots};
 use super::repair::{local_inset, repair};
 use super::{Backend, ProgressEvent, SceneBodies, SolveOptions, SolveOutcome, Stage, Tally};
@@ -344,10 +344,8 @@ pub(super) fn attempt(
     let mut last_solved: Option<VerifiedRound> = None;
     // Only elastic first solves so far (the active set's restarts, below).
     let mut only_first_solves = true;
-    // The rounds came back to where they were (below).
-    let mut stalled = false;
-    // The round returned, and the failure that ended the rounds, if any.
-    let (returned, failure) = loop {
+    // The round returned and why the rounds ended.
+    let (returned, end) = loop {
         let round_solver = match &hard_solver {
             Some(hard) if tp.is_hard() => hard,
             _ => &solver,
@@ -388,7 +386,7 @@ pub(super) fn attempt(
                 Some(last) => last,
                 None => VerifiedRound::new(scene, &tp, result.clone(), &subknots)?,
             };
-            break (returned, Some(result));
+            break (returned, RoundsEnd::Failed(Box::new(result)));
         }
         let verified = VerifiedRound::new(scene, &tp, result, &subknots)?;
         let safe_now = verified.verification.is_safe();
@@ -404,7 +402,7 @@ pub(super) fn attempt(
         // (measured: drone variant 62 of `mott sweep --seed 2` came back to
         // -39.8 mm four times, 1348 iterations, until its rounds ran out,
         // and its retry through the curvature stage certified it).
-        stalled = elastic_retry
+        let stalled = elastic_retry
             && last_solved.as_ref().is_some_and(|last| {
                 let moved = verified.verification.min_overall() - last.verification.min_overall();
                 moved.abs() <= STALL_TOLERANCE && last.subknots.len() == subknots.len()
@@ -418,7 +416,12 @@ pub(super) fn attempt(
             verified.violation <= SLACK_TOLERANCE || tp.is_hard()
         };
         if done {
-            break (verified, None);
+            let end = if stalled && !safe_now {
+                RoundsEnd::Stalled
+            } else {
+                RoundsEnd::Done
+            };
+            break (verified, end);
         }
         let last = last_solved.insert(verified);
         let trajectory = &last.trajectory;
@@ -481,8 +484,7 @@ pub(super) fn attempt(
         active_distance,
         &bodies,
         returned,
-        failure.as_ref(),
-        stalled,
+        &end,
         tally,
     )
 }

@@ -201,11 +201,21 @@ pub(super) fn trajectory_of(
         .collect()
 }
 
+/// Why an attempt's rounds ended.
+pub(super) enum RoundsEnd {
+    /// Certified, out of rounds, or, without the safe mode, the program's
+    /// own condition decided.
+    Done,
+    /// This round failed to solve, also from its other start.
+    Failed(Box<MathematicalProgramResult>),
+    /// A failed hard round's elastic retry came back to the last solved
+    /// round.
+    Stalled,
+}
+
 /// The outcome of an attempt that returns `round` (the last round that
-/// solved, or the failed first one), `failure` being the failed round that
-/// ended the attempt, if one did, and `stalled` whether its rounds came
-/// back to where they were; `tally` holds the counts of the attempt and of
-/// those before it.
+/// solved, or the failed first one) and ended as `end` says; `tally`
+/// holds the counts of the attempt and of those before it.
 ///
 /// Success in safe mode is the exact verification's certificate; without
 /// it, the program's own condition `phi >= margin` with no elastic slack
@@ -218,8 +228,7 @@ pub(super) fn outcome(
     active_distance: Option<f64>,
     bodies: &[CollisionBody],
     round: VerifiedRound,
-    failure: Option<&MathematicalProgramResult>,
-    stalled: bool,
+    end: &RoundsEnd,
     tally: Tally,
 ) -> Result<SolveOutcome, TrajoptError> {
     let VerifiedRound {
@@ -240,28 +249,28 @@ pub(super) fn outcome(
     let failure = if !result.is_success() {
         result.failure_reason()
     } else if !options.safe && !safe_ok {
-        Some(match failure {
-            Some(f) => format!(
+        Some(match end {
+            RoundsEnd::Failed(f) => format!(
                 "the elastic solution leaves offsets below their margins by up to {violation:.3e} m, and the round with the slacks fixed at zero failed ({})",
                 reason(f)
             ),
-            None => format!(
+            RoundsEnd::Done | RoundsEnd::Stalled => format!(
                 "the offsets stay below their margins by up to {violation:.3e} m (elastic slack)"
             ),
         })
     } else if !safe_ok {
-        Some(match failure {
-            Some(f) => format!(
+        Some(match end {
+            RoundsEnd::Failed(f) => format!(
                 "a repair round failed ({}); the last solved round is not certified: minimum exact clearance {:.3e} m",
                 reason(f),
                 verification.min_overall()
             ),
-            None if stalled => format!(
+            RoundsEnd::Stalled => format!(
                 "the repair stalled after {} round(s): a failed hard round's elastic retry came back to the last solved round (minimum exact clearance {:.3e} m, no new sub-knot)",
                 tally.rounds,
                 verification.min_overall()
             ),
-            None => format!(
+            RoundsEnd::Done => format!(
                 "the exact clearance is not certified non-negative after {} round(s): minimum {:.3e} m",
                 tally.rounds,
                 verification.min_overall()
