@@ -3,7 +3,7 @@
 //! round warm-started from the one before it.
 
 use super::outcome::{RoundsEnd, SLACK_TOLERANCE, VerifiedRound, outcome, trajectory_of};
-use super::placement::{active_pairs, crossing_subknots};
+use super::placement::{FastestLine, active_pairs, crossing_subknots};
 use super::repair::{local_inset, repair};
 use super::{Backend, ProgressEvent, SceneBodies, SolveOptions, SolveOutcome, Stage, Tally};
 use crate::error::TrajoptError;
@@ -307,7 +307,8 @@ pub(super) fn attempt(
     // The pairs constrained at each knot from the start (all, unless the
     // active set has a distance here); the repair adds the others.
     let active_distance = ss.active_set.distance(options.safe);
-    let active = active_pairs(scene, options, active_distance)?;
+    let mut fastest = FastestLine::new(scene);
+    let active = active_pairs(scene, options, active_distance, &mut fastest)?;
     let (solver, hard_solver) = solvers(options);
     let first_round = tally.rounds;
     let bodies = match bodies {
@@ -325,7 +326,7 @@ pub(super) fn attempt(
         &builder, outer, &margins, stages, &solver, &mut tally, progress,
     )?;
     let mut subknots: Vec<SubKnot> = if outer && options.safe && ss.crossing_subknots {
-        crossing_subknots(scene, base)?
+        crossing_subknots(scene, base, &mut fastest)?
     } else {
         Vec::new()
     };

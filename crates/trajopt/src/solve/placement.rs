@@ -8,6 +8,38 @@ use crate::error::TrajoptError;
 use crate::problem::SubKnot;
 use crate::scene::{BodyKind, Scene};
 
+/// The exact clearances of every pair at every knot of the straight line
+/// at its fastest timing ([`Scene::fastest_straight_line`]), computed on
+/// first use: the active set and the crossing sub-knots both read them.
+pub(super) struct FastestLine<'s> {
+    scene: &'s Scene,
+    clearances: Option<Vec<Vec<f64>>>,
+}
+
+impl<'s> FastestLine<'s> {
+    /// Nothing computed yet.
+    pub(super) fn new(scene: &'s Scene) -> Self {
+        Self {
+            scene,
+            clearances: None,
+        }
+    }
+
+    /// `clearances()[t][p]`: pair `p` at knot `t`.
+    fn clearances(&mut self) -> Result<&[Vec<f64>], TrajoptError> {
+        let clearances = match self.clearances.take() {
+            Some(c) => c,
+            None => self
+                .scene
+                .fastest_straight_line()
+                .iter()
+                .map(|q| self.scene.exact_clearances(q))
+                .collect::<Result<Vec<_>, _>>()?,
+        };
+        Ok(self.clearances.insert(clearances))
+    }
+}
+
 /// `active[p][t]`: pair `p` is constrained at knot `t` from the first
 /// build. `None` (every pair everywhere) unless the active set has a
 /// distance `d` on this scene
@@ -15,12 +47,12 @@ use crate::scene::{BodyKind, Scene};
 /// closer than `d` at the start's knots (the initial guess or the
 /// straight line) or, with
 /// [`SafeSettings::active_fastest_timing`](super::SafeSettings::active_fastest_timing),
-/// at the knots of the straight line at its fastest timing
-/// ([`Scene::fastest_straight_line`]).
+/// at the knots of the straight line at its fastest timing (`fastest`).
 pub(super) fn active_pairs(
     scene: &Scene,
     options: &SolveOptions,
     distance: Option<f64>,
+    fastest: &mut FastestLine,
 ) -> Result<Option<Vec<Vec<bool>>>, TrajoptError> {
     let Some(d) = distance else {
         return Ok(None);
@@ -39,8 +71,8 @@ pub(super) fn active_pairs(
         .map(|q| scene.exact_clearances(q))
         .collect::<Result<Vec<_>, _>>()?;
     if options.safe_settings.active_fastest_timing {
-        for (c, q) in clearance.iter_mut().zip(scene.fastest_straight_line()) {
-            for (c, fast) in c.iter_mut().zip(scene.exact_clearances(&q)?) {
+        for (c, fast) in clearance.iter_mut().zip(fastest.clearances()?) {
+            for (c, &fast) in c.iter_mut().zip(fast) {
                 *c = c.min(fast);
             }
         }
@@ -56,8 +88,12 @@ pub(super) fn active_pairs(
 /// [`SafeSettings::crossing_subknots`](super::SafeSettings::crossing_subknots):
 /// for every pair of two free bodies, one at the middle (`s = 0.5`) of
 /// each segment where the pair overlaps at either end on the straight line
-/// at its fastest timing, with margin `margin`.
-pub(super) fn crossing_subknots(scene: &Scene, margin: f64) -> Result<Vec<SubKnot>, TrajoptError> {
+/// at its fastest timing (`fastest`), with margin `margin`.
+pub(super) fn crossing_subknots(
+    scene: &Scene,
+    margin: f64,
+    fastest: &mut FastestLine,
+) -> Result<Vec<SubKnot>, TrajoptError> {
     let free = |b: usize| scene.bodies[b].kind == BodyKind::Free;
     let crossing: Vec<usize> = (0..scene.pairs.len())
         .filter(|&p| free(scene.pairs[p].0) && free(scene.pairs[p].1))
@@ -65,14 +101,11 @@ pub(super) fn crossing_subknots(scene: &Scene, margin: f64) -> Result<Vec<SubKno
     if crossing.is_empty() {
         return Ok(Vec::new());
     }
-    let overlap = scene
-        .fastest_straight_line()
+    let overlap: Vec<Vec<bool>> = fastest
+        .clearances()?
         .iter()
-        .map(|q| {
-            let c = scene.exact_clearances(q)?;
-            Ok(crossing.iter().map(|&p| c[p] < 0.0).collect::<Vec<bool>>())
-        })
-        .collect::<Result<Vec<_>, TrajoptError>>()?;
+        .map(|c| crossing.iter().map(|&p| c[p] < 0.0).collect())
+        .collect();
     let mut subknots = Vec::new();
     for (k, &pair) in crossing.iter().enumerate() {
         for (segment, ends) in overlap.windows(2).enumerate() {
@@ -121,7 +154,7 @@ mod tests {
             .collect();
         assert_eq!(overlapping, vec![4]);
         assert!(scene.exact_clearances(&fast[6]).unwrap()[1] < 0.0);
-        let subknots = crossing_subknots(&scene, 2e-3).unwrap();
+        let subknots = crossing_subknots(&scene, 2e-3, &mut FastestLine::new(&scene)).unwrap();
         let segments: Vec<usize> = subknots.iter().map(|k| k.segment).collect();
         assert_eq!(segments, vec![3, 4]);
         for k in &subknots {
