@@ -616,13 +616,45 @@ impl ModelBuilder {
     }
 
     fn build_impl(self, single_root: bool) -> Result<Model> {
-        let src = self.source.clone();
-        // Names.
-        let mut spec_by_name: HashMap<&str, usize> = HashMap::new();
+        let link_by_spec_name = self.link_index()?;
+        let joint_by_name = self.joint_index()?;
+        let tree = self.topology(&link_by_spec_name)?;
+        let roots = tree.roots();
+        if single_root && roots.len() != 1 {
+            return Err(self.root_count_error(&roots));
+        }
+        let order = self.depth_first_order(&tree, &roots)?;
+        let (variables, own_drives) = self.own_variables();
+        let drives = self.mimic_drives(&joint_by_name, own_drives)?;
+        let (links, joints, axis_class) = self.sorted(&tree, &order, &drives);
+        let (chain_start, chain_joints) = moving_chains(&links, &joints);
+        let link_by_name = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.clone(), i))
+            .collect();
+        Ok(Model {
+            source: self.source,
+            links,
+            joints,
+            variables,
+            axis_class,
+            chain_start,
+            chain_joints,
+            link_by_name,
+            joint_by_name,
+        })
+    }
+
+    /// Checks that link names are unique and that the links' poses are
+    /// finite; returns each link's index (as added) by name.
+    fn link_index(&self) -> Result<HashMap<&str, usize>> {
+        let src = &self.source;
+        let mut link_by_name: HashMap<&str, usize> = HashMap::new();
         for (i, l) in self.links.iter().enumerate() {
-            if spec_by_name.insert(l.name.as_str(), i).is_some() {
+            if link_by_name.insert(l.name.as_str(), i).is_some() {
                 return Err(KinematicsError::Duplicate {
-                    source_name: src,
+                    source_name: src.clone(),
                     what: "link",
                     name: l.name.clone(),
                 });
@@ -631,14 +663,14 @@ impl ModelBuilder {
             // rotation's orthonormalization never converge).
             if !is_finite(&l.root_pose) {
                 return Err(KinematicsError::BadShape {
-                    source_name: src,
+                    source_name: src.clone(),
                     link: l.name.clone(),
                     reason: "the root pose is not finite".to_owned(),
                 });
             }
             if let Some(c) = l.collisions.iter().find(|c| !is_finite(&c.origin)) {
                 return Err(KinematicsError::BadShape {
-                    source_name: src,
+                    source_name: src.clone(),
                     link: l.name.clone(),
                     reason: format!(
                         "the origin of collision element {} is not finite",
@@ -647,24 +679,35 @@ impl ModelBuilder {
                 });
             }
         }
+        Ok(link_by_name)
+    }
+
+    /// Checks that joint names are unique; returns each joint by name.
+    fn joint_index(&self) -> Result<HashMap<String, JointId>> {
         let mut joint_by_name: HashMap<String, JointId> = HashMap::new();
         for (i, j) in self.joints.iter().enumerate() {
             if joint_by_name.insert(j.name.clone(), i).is_some() {
                 return Err(KinematicsError::Duplicate {
-                    source_name: src,
+                    source_name: self.source.clone(),
                     what: "joint",
                     name: j.name.clone(),
                 });
             }
         }
-        // Topology, in terms of link-spec indices.
-        let n_links = self.links.len();
-        let mut parent_joint: Vec<Option<JointId>> = vec![None; n_links];
+        Ok(joint_by_name)
+    }
+
+    /// Each joint's parent and child link (by `link_by_name`, the links as
+    /// added), checking that every link has at most one parent joint and
+    /// that each joint's own description is valid ([`check_joint`]).
+    fn topology(&self, link_by_name: &HashMap<&str, usize>) -> Result<Topology> {
+        let src = &self.source;
+        let mut parent_joint: Vec<Option<JointId>> = vec![None; self.links.len()];
         let mut parent_of_joint = Vec::with_capacity(self.joints.len());
         let mut child_of_joint = Vec::with_capacity(self.joints.len());
         for (ji, j) in self.joints.iter().enumerate() {
             let find = |name: &str, role: &'static str| {
-                spec_by_name
+                link_by_name
                     .get(name)
                     .copied()
                     .ok_or_else(|| KinematicsError::MissingLink {
@@ -678,7 +721,7 @@ impl ModelBuilder {
             let c = find(&j.child, "child")?;
             if let Some(prev) = parent_joint[c] {
                 return Err(KinematicsError::TwoParents {
-                    source_name: src,
+                    source_name: src.clone(),
                     link: j.child.clone(),
                     first: self.joints[prev].name.clone(),
                     second: j.name.clone(),
@@ -687,70 +730,82 @@ impl ModelBuilder {
             parent_joint[c] = Some(ji);
             parent_of_joint.push(p);
             child_of_joint.push(c);
-            check_joint(&src, j)?;
+            check_joint(src, j)?;
         }
-        let roots: Vec<usize> = (0..n_links)
-            .filter(|&l| parent_joint[l].is_none())
-            .collect();
-        if single_root && roots.len() != 1 {
-            // With no root at all, every link has a parent: a cycle.
-            if roots.is_empty() && !self.joints.is_empty() {
-                let j = &self.joints[0];
-                return Err(KinematicsError::Cycle {
-                    source_name: src,
-                    link: j.child.clone(),
-                    joint: j.name.clone(),
-                });
-            }
-            return Err(KinematicsError::RootCount {
+        Ok(Topology {
+            parent_joint,
+            parent_of_joint,
+            child_of_joint,
+        })
+    }
+
+    /// The error of a model that needs one root and has `roots`: a cycle
+    /// when there is none (every link then has a parent), else the roots.
+    fn root_count_error(&self, roots: &[usize]) -> KinematicsError {
+        let src = self.source.clone();
+        if let (true, Some(j)) = (roots.is_empty(), self.joints.first()) {
+            return KinematicsError::Cycle {
                 source_name: src,
-                roots: roots.iter().map(|&l| self.links[l].name.clone()).collect(),
-            });
+                link: j.child.clone(),
+                joint: j.name.clone(),
+            };
         }
-        // Children lists in joint order, then depth-first order from the roots.
+        KinematicsError::RootCount {
+            source_name: src,
+            roots: roots.iter().map(|&l| self.links[l].name.clone()).collect(),
+        }
+    }
+
+    /// The links (as added) in depth-first order from `roots`, each link's
+    /// children in joint order; an error naming a link on a cycle when some
+    /// link is not reached.
+    fn depth_first_order(&self, tree: &Topology, roots: &[usize]) -> Result<Vec<usize>> {
+        let n_links = self.links.len();
         let mut children: Vec<Vec<JointId>> = vec![Vec::new(); n_links];
-        for ji in 0..self.joints.len() {
-            children[parent_of_joint[ji]].push(ji);
+        for (ji, &p) in tree.parent_of_joint.iter().enumerate() {
+            children[p].push(ji);
         }
         let mut order: Vec<usize> = Vec::with_capacity(n_links);
         let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
         while let Some(l) = stack.pop() {
             order.push(l);
             for &ji in children[l].iter().rev() {
-                stack.push(child_of_joint[ji]);
+                stack.push(tree.child_of_joint[ji]);
             }
         }
-        if order.len() != n_links {
-            // Links not reached from a root lie on (or hang from) a cycle.
-            let mut reached = vec![false; n_links];
-            for &l in &order {
-                reached[l] = true;
-            }
-            // Walk up from an unreached link until a link repeats: that one is on the cycle.
-            let start = (0..n_links).find(|&l| !reached[l]).unwrap_or(0);
-            let mut seen = vec![false; n_links];
-            let mut l = start;
-            while !seen[l] {
-                seen[l] = true;
-                match parent_joint[l] {
-                    Some(ji) => l = parent_of_joint[ji],
-                    None => break,
-                }
-            }
-            let joint = parent_joint[l]
-                .map(|ji| self.joints[ji].name.clone())
-                .unwrap_or_default();
-            return Err(KinematicsError::Cycle {
-                source_name: src,
-                link: self.links[l].name.clone(),
-                joint,
-            });
+        if order.len() == n_links {
+            return Ok(order);
         }
-        let mut new_index = vec![0usize; n_links];
-        for (i, &l) in order.iter().enumerate() {
-            new_index[l] = i;
+        // Links not reached from a root lie on (or hang from) a cycle. Walk
+        // up from an unreached link until a link repeats: that one is on it.
+        let mut reached = vec![false; n_links];
+        for &l in &order {
+            reached[l] = true;
         }
-        // Variables of own joints, in joint order.
+        let start = (0..n_links).find(|&l| !reached[l]).unwrap_or(0);
+        let mut seen = vec![false; n_links];
+        let mut l = start;
+        while !seen[l] {
+            seen[l] = true;
+            match tree.parent_joint[l] {
+                Some(ji) => l = tree.parent_of_joint[ji],
+                None => break,
+            }
+        }
+        let joint = tree.parent_joint[l]
+            .map(|ji| self.joints[ji].name.clone())
+            .unwrap_or_default();
+        Err(KinematicsError::Cycle {
+            source_name: self.source.clone(),
+            link: self.links[l].name.clone(),
+            joint,
+        })
+    }
+
+    /// One variable per moving joint of its own, in joint order (limits
+    /// infinite for a continuous joint), and the drives of those joints
+    /// (`None` for the others).
+    fn own_variables(&self) -> (Vec<Variable>, Vec<Option<Drive>>) {
         let mut variables = Vec::new();
         let mut drives: Vec<Option<Drive>> = vec![None; self.joints.len()];
         for (ji, j) in self.joints.iter().enumerate() {
@@ -774,7 +829,17 @@ impl ModelBuilder {
                 });
             }
         }
-        // Mimic joints: follow the chain of mimics to a joint of its own.
+        (variables, drives)
+    }
+
+    /// `drives` (those of the joints of their own) with the drives of the
+    /// mimic joints added: each follows its chain of mimics to a joint of
+    /// its own, composing `theta = multiplier * theta_master + offset`.
+    fn mimic_drives(
+        &self,
+        joint_by_name: &HashMap<String, JointId>,
+        mut drives: Vec<Option<Drive>>,
+    ) -> Result<Vec<Option<Drive>>> {
         for (ji, j) in self.joints.iter().enumerate() {
             if !j.kind.is_moving() {
                 continue;
@@ -795,7 +860,7 @@ impl ModelBuilder {
                 off += mult * offset;
                 mult *= multiplier;
                 let bad = |reason| KinematicsError::BadMimic {
-                    source_name: src.clone(),
+                    source_name: self.source.clone(),
                     joint: j.name.clone(),
                     master: master.clone(),
                     reason,
@@ -819,18 +884,35 @@ impl ModelBuilder {
                 offset: off,
             });
         }
-        // Links and joints with new indices.
-        let mut links: Vec<Link> = Vec::with_capacity(n_links);
-        for &l in &order {
-            let spec = &self.links[l];
-            links.push(Link {
-                name: spec.name.clone(),
-                parent_joint: parent_joint[l],
-                parent: parent_joint[l].map(|ji| new_index[parent_of_joint[ji]]),
-                root_pose: spec.root_pose,
-                collisions: spec.collisions.clone(),
-            });
+        Ok(drives)
+    }
+
+    /// The links in `order` and the joints (in the order they were added)
+    /// with the links' new indices, and each joint's axis class.
+    fn sorted(
+        &self,
+        tree: &Topology,
+        order: &[usize],
+        drives: &[Option<Drive>],
+    ) -> (Vec<Link>, Vec<Joint>, Vec<AxisClass>) {
+        let mut new_index = vec![0usize; self.links.len()];
+        for (i, &l) in order.iter().enumerate() {
+            new_index[l] = i;
         }
+        let links = order
+            .iter()
+            .map(|&l| {
+                let spec = &self.links[l];
+                let parent_joint = tree.parent_joint[l];
+                Link {
+                    name: spec.name.clone(),
+                    parent_joint,
+                    parent: parent_joint.map(|ji| new_index[tree.parent_of_joint[ji]]),
+                    root_pose: spec.root_pose,
+                    collisions: spec.collisions.clone(),
+                }
+            })
+            .collect();
         let mut joints = Vec::with_capacity(self.joints.len());
         let mut axis_class = Vec::with_capacity(self.joints.len());
         for (ji, j) in self.joints.iter().enumerate() {
@@ -843,8 +925,8 @@ impl ModelBuilder {
             joints.push(Joint {
                 name: j.name.clone(),
                 kind: j.kind,
-                parent: new_index[parent_of_joint[ji]],
-                child: new_index[child_of_joint[ji]],
+                parent: new_index[tree.parent_of_joint[ji]],
+                child: new_index[tree.child_of_joint[ji]],
                 origin: j.origin,
                 axis,
                 drive: drives[ji],
@@ -852,44 +934,51 @@ impl ModelBuilder {
                 is_mimic: j.kind.is_moving() && j.actuation != Actuation::Own,
             });
         }
-        // Chains of moving joints, root first.
-        let mut chain_start = Vec::with_capacity(n_links + 1);
-        let mut chain_joints = Vec::new();
-        let mut ranges: Vec<(usize, usize)> = Vec::with_capacity(n_links);
-        for link in &links {
-            let start = chain_joints.len();
-            if let Some(ji) = link.parent_joint {
-                let p = joints[ji].parent;
-                let (ps, pe) = ranges[p];
-                for k in ps..pe {
-                    let jj = chain_joints[k];
-                    chain_joints.push(jj);
-                }
-                if joints[ji].kind.is_moving() {
-                    chain_joints.push(ji);
-                }
-            }
-            ranges.push((start, chain_joints.len()));
-            chain_start.push(start);
-        }
-        chain_start.push(chain_joints.len());
-        let link_by_name = links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.name.clone(), i))
-            .collect();
-        Ok(Model {
-            source: self.source,
-            links,
-            joints,
-            variables,
-            axis_class,
-            chain_start,
-            chain_joints,
-            link_by_name,
-            joint_by_name,
-        })
+        (links, joints, axis_class)
     }
+}
+
+/// A builder's tree in the indices of its links and joints as they were
+/// added (before the links are sorted).
+struct Topology {
+    /// Each link's parent joint (`None` for a root).
+    parent_joint: Vec<Option<JointId>>,
+    /// Each joint's parent link.
+    parent_of_joint: Vec<usize>,
+    /// Each joint's child link.
+    child_of_joint: Vec<usize>,
+}
+
+impl Topology {
+    /// The links without a parent joint.
+    fn roots(&self) -> Vec<usize> {
+        (0..self.parent_joint.len())
+            .filter(|&l| self.parent_joint[l].is_none())
+            .collect()
+    }
+}
+
+/// Every link's moving joints from its root to it, root first, in one
+/// list: link `l`'s are `chain_joints[chain_start[l]..chain_start[l + 1]]`
+/// (`links` in topological order, so a parent's chain is there first).
+fn moving_chains(links: &[Link], joints: &[Joint]) -> (Vec<usize>, Vec<JointId>) {
+    let mut chain_start = Vec::with_capacity(links.len() + 1);
+    let mut chain_joints = Vec::new();
+    for link in links {
+        let start = chain_joints.len();
+        chain_start.push(start);
+        if let Some(ji) = link.parent_joint {
+            // The parent comes before this link, so its chain ends where the
+            // next link's starts (this one's `start` if it is the last).
+            let p = joints[ji].parent;
+            chain_joints.extend_from_within(chain_start[p]..chain_start[p + 1]);
+            if joints[ji].kind.is_moving() {
+                chain_joints.push(ji);
+            }
+        }
+    }
+    chain_start.push(chain_joints.len());
+    (chain_start, chain_joints)
 }
 
 /// Every number of `t` is finite.
