@@ -477,142 +477,224 @@ fn global_lower(vars: &[usize], r: usize, c: usize) -> ((usize, usize), f64) {
     (if gi >= gj { (gi, gj) } else { (gj, gi) }, mult)
 }
 
+/// The variables' bounds: on each, the intersection of the bounding-box
+/// constraints on it (unbounded without one).
+fn variable_bounds(prog: &MathematicalProgram) -> (Vec<f64>, Vec<f64>) {
+    let n = prog.num_vars();
+    let mut x_lower = vec![f64::NEG_INFINITY; n];
+    let mut x_upper = vec![f64::INFINITY; n];
+    for con in &prog.constraints {
+        if let ConstraintTerm::BoundingBox = con.term {
+            for (k, &v) in con.vars.iter().enumerate() {
+                x_lower[v] = x_lower[v].max(con.lower[k]);
+                x_upper[v] = x_upper[v].min(con.upper[k]);
+            }
+        }
+    }
+    (x_lower, x_upper)
+}
+
+/// The Jacobian and Hessian entries the bindings ask for, in binding order,
+/// before they are merged into the global patterns ([`merge_pattern`]).
+#[derive(Default)]
+struct Requested {
+    /// Jacobian entries (global row and column).
+    jac: Vec<(usize, usize)>,
+    /// Hessian entries (global, lower triangle).
+    hess: Vec<(usize, usize)>,
+    /// How often each Hessian entry counts ([`global_lower`]).
+    hess_mults: Vec<f64>,
+    /// The name of the first binding without second derivatives.
+    missing_hessian: Option<String>,
+}
+
+/// A cost binding and where its entries are in [`Requested`].
+struct PendingCost {
+    binding: usize,
+    hess: std::ops::Range<usize>,
+    /// For generic costs: local gradient pattern columns.
+    grad_cols: Vec<usize>,
+}
+
+/// A constraint binding (not a bounding box: those are variable bounds),
+/// its rows and where its entries are in [`Requested`].
+struct PendingConstraint {
+    binding: usize,
+    row_offset: usize,
+    rows: usize,
+    jac: std::ops::Range<usize>,
+    hess: std::ops::Range<usize>,
+}
+
+impl Requested {
+    /// Adds the local Hessian entries `local` of a binding on `vars` or,
+    /// when it has no second derivatives (`None`), notes its `name`;
+    /// returns where its entries are.
+    fn hessian(
+        &mut self,
+        vars: &[usize],
+        local: Option<impl IntoIterator<Item = (usize, usize)>>,
+        name: &str,
+    ) -> std::ops::Range<usize> {
+        let start = self.hess.len();
+        match local {
+            Some(local) => {
+                for (r, c) in local {
+                    let (e, mult) = global_lower(vars, r, c);
+                    self.hess.push(e);
+                    self.hess_mults.push(mult);
+                }
+            }
+            None => {
+                self.missing_hessian.get_or_insert_with(|| name.to_owned());
+            }
+        }
+        start..self.hess.len()
+    }
+
+    /// The costs' Hessian entries (a gradient goes straight to the
+    /// variables).
+    fn costs(&mut self, prog: &MathematicalProgram) -> Vec<PendingCost> {
+        let mut pending = Vec::with_capacity(prog.costs.len());
+        for (binding, cost) in prog.costs.iter().enumerate() {
+            let (hess, grad_cols) = match &cost.term {
+                CostTerm::Linear { .. } => (self.hess.len()..self.hess.len(), Vec::new()),
+                CostTerm::Quadratic { q_lower, .. } => {
+                    let local = q_lower.iter().map(|&(r, c, _)| (r, c));
+                    (
+                        self.hessian(&cost.vars, Some(local), &cost.name),
+                        Vec::new(),
+                    )
+                }
+                CostTerm::Generic(f) => {
+                    let grad_cols = f.jacobian_sparsity().iter().map(|&(_, c)| c).collect();
+                    let hess = self.hessian(&cost.vars, f.hessian_sparsity(), &cost.name);
+                    (hess, grad_cols)
+                }
+            };
+            pending.push(PendingCost {
+                binding,
+                hess,
+                grad_cols,
+            });
+        }
+        pending
+    }
+
+    /// The constraints' Jacobian and Hessian entries, their rows numbered
+    /// in binding order, and the rows' bounds (lower, upper).
+    fn constraints(
+        &mut self,
+        prog: &MathematicalProgram,
+    ) -> (Vec<PendingConstraint>, Vec<f64>, Vec<f64>) {
+        let mut pending = Vec::new();
+        let (mut g_lower, mut g_upper) = (Vec::new(), Vec::new());
+        for (binding, con) in prog.constraints.iter().enumerate() {
+            let row = g_lower.len();
+            let jac_start = self.jac.len();
+            let hess = match &con.term {
+                ConstraintTerm::BoundingBox => continue,
+                ConstraintTerm::Linear { a } => {
+                    let entries = a.entries().iter().map(|&(r, c, _)| (row + r, con.vars[c]));
+                    self.jac.extend(entries);
+                    self.hess.len()..self.hess.len()
+                }
+                ConstraintTerm::Generic(f) => {
+                    let entries = f.jacobian_sparsity();
+                    self.jac
+                        .extend(entries.iter().map(|&(r, c)| (row + r, con.vars[c])));
+                    self.hessian(&con.vars, f.hessian_sparsity(), &con.name)
+                }
+            };
+            pending.push(PendingConstraint {
+                binding,
+                row_offset: row,
+                rows: con.rows(),
+                jac: jac_start..self.jac.len(),
+                hess,
+            });
+            g_lower.extend_from_slice(&con.lower);
+            g_upper.extend_from_slice(&con.upper);
+        }
+        (pending, g_lower, g_upper)
+    }
+}
+
+/// The auxiliary inputs a constraint binding declares
+/// ([`crate::Evaluator::auxiliary_inputs`]; local indices, sorted, each
+/// once).
+fn auxiliary_inputs(prog: &MathematicalProgram, binding: usize) -> Vec<usize> {
+    let con = &prog.constraints[binding];
+    let ConstraintTerm::Generic(f) = &con.term else {
+        return Vec::new();
+    };
+    let mut a = f.auxiliary_inputs();
+    a.retain(|&k| k < con.vars.len());
+    a.sort_unstable();
+    a.dedup();
+    a
+}
+
+/// Per variable, whether it is an auxiliary unknown, and per row, whether
+/// it is a row of a constraint with auxiliary unknowns. An auxiliary
+/// unknown belongs to the first binding that declares it: a later one
+/// does not write it (its slot's list loses it).
+fn mark_auxiliary(
+    prog: &MathematicalProgram,
+    constraints: &mut [ConstraintSlot],
+    m: usize,
+) -> (Vec<bool>, Vec<bool>) {
+    let mut auxiliary_variables = vec![false; prog.num_vars()];
+    let mut auxiliary_rows = vec![false; m];
+    for slot in constraints {
+        let vars = &prog.constraints[slot.binding].vars;
+        slot.auxiliary.retain(|&k| !auxiliary_variables[vars[k]]);
+        for &k in &slot.auxiliary {
+            auxiliary_variables[vars[k]] = true;
+        }
+        if !slot.auxiliary.is_empty() {
+            auxiliary_rows[slot.row_offset..slot.row_offset + slot.rows].fill(true);
+        }
+    }
+    (auxiliary_variables, auxiliary_rows)
+}
+
+/// A constraint binding's buffer lengths ([`Scratch::new`]): inputs,
+/// multipliers, local values.
+fn buffer_lengths(prog: &MathematicalProgram, slot: &ConstraintSlot) -> (usize, usize, usize) {
+    let con = &prog.constraints[slot.binding];
+    let multipliers = match con.term {
+        ConstraintTerm::Generic(_) => slot.rows.max(slot.auxiliary.len()),
+        _ => 0,
+    };
+    let values = slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len());
+    (con.vars.len(), multipliers, values)
+}
+
 impl<'p> Assembly<'p> {
     /// Builds the global patterns of `prog`.
     pub fn new(prog: &'p MathematicalProgram) -> Self {
         let n = prog.num_vars();
-        let mut x_lower = vec![f64::NEG_INFINITY; n];
-        let mut x_upper = vec![f64::INFINITY; n];
-        let (mut g_lower, mut g_upper) = (Vec::new(), Vec::new());
-        let mut jac_entries: Vec<(usize, usize)> = Vec::new();
-        let mut hess_entries: Vec<(usize, usize)> = Vec::new();
-        let mut hess_mults: Vec<f64> = Vec::new();
-        let mut missing_hessian = None;
-        let mut convexifiable = false;
-        // The costs' gather and output buffers: the largest any cost
-        // needs (the constraints have their own, see `Scratch`).
-        let mut max_in = 0;
-        let mut max_local = 1;
+        let (x_lower, x_upper) = variable_bounds(prog);
+        let mut requested = Requested::default();
+        let pending_costs = requested.costs(prog);
+        let (pending, g_lower, g_upper) = requested.constraints(prog);
+        let m = g_lower.len();
 
-        // Costs: Hessian entries (gradient goes straight to variables).
-        struct PendingCost {
-            binding: usize,
-            hess: std::ops::Range<usize>,
-            grad_cols: Vec<usize>,
-        }
-        let mut pending_costs = Vec::new();
-        for (bi, cost) in prog.costs.iter().enumerate() {
-            max_in = max_in.max(cost.vars.len());
-            let start = hess_entries.len();
-            let mut grad_cols = Vec::new();
-            match &cost.term {
-                CostTerm::Linear { .. } => {}
-                CostTerm::Quadratic { q_lower, .. } => {
-                    for &(r, c, _) in q_lower {
-                        let (e, mult) = global_lower(&cost.vars, r, c);
-                        hess_entries.push(e);
-                        hess_mults.push(mult);
-                    }
-                }
-                CostTerm::Generic(f) => {
-                    grad_cols = f.jacobian_sparsity().iter().map(|&(_, c)| c).collect();
-                    match f.hessian_sparsity() {
-                        Some(p) => {
-                            for (r, c) in p {
-                                let (e, mult) = global_lower(&cost.vars, r, c);
-                                hess_entries.push(e);
-                                hess_mults.push(mult);
-                            }
-                        }
-                        None => {
-                            missing_hessian.get_or_insert_with(|| cost.name.clone());
-                        }
-                    }
-                }
-            }
-            max_local = max_local
-                .max(grad_cols.len())
-                .max(hess_entries.len() - start);
-            pending_costs.push(PendingCost {
-                binding: bi,
-                hess: start..hess_entries.len(),
-                grad_cols,
-            });
-        }
-
-        // Constraints: bounds, Jacobian and Hessian entries.
-        struct PendingConstraint {
-            binding: usize,
-            row_offset: usize,
-            rows: usize,
-            jac: std::ops::Range<usize>,
-            hess: std::ops::Range<usize>,
-        }
-        let mut pending = Vec::new();
-        let mut row = 0;
-        for (bi, con) in prog.constraints.iter().enumerate() {
-            match &con.term {
-                ConstraintTerm::BoundingBox => {
-                    for (k, &v) in con.vars.iter().enumerate() {
-                        x_lower[v] = x_lower[v].max(con.lower[k]);
-                        x_upper[v] = x_upper[v].min(con.upper[k]);
-                    }
-                    continue;
-                }
-                ConstraintTerm::Linear { a } => {
-                    let jstart = jac_entries.len();
-                    jac_entries.extend(a.entries().iter().map(|&(r, c, _)| (row + r, con.vars[c])));
-                    let hs = hess_entries.len();
-                    pending.push(PendingConstraint {
-                        binding: bi,
-                        row_offset: row,
-                        rows: con.rows(),
-                        jac: jstart..jac_entries.len(),
-                        hess: hs..hs,
-                    });
-                }
-                ConstraintTerm::Generic(f) => {
-                    convexifiable |= f.has_hessian_convexification();
-                    let jstart = jac_entries.len();
-                    jac_entries.extend(
-                        f.jacobian_sparsity()
-                            .iter()
-                            .map(|&(r, c)| (row + r, con.vars[c])),
-                    );
-                    let hs = hess_entries.len();
-                    match f.hessian_sparsity() {
-                        Some(p) => {
-                            for (r, c) in p {
-                                let (e, mult) = global_lower(&con.vars, r, c);
-                                hess_entries.push(e);
-                                hess_mults.push(mult);
-                            }
-                        }
-                        None => {
-                            missing_hessian.get_or_insert_with(|| con.name.clone());
-                        }
-                    }
-                    pending.push(PendingConstraint {
-                        binding: bi,
-                        row_offset: row,
-                        rows: con.rows(),
-                        jac: jstart..jac_entries.len(),
-                        hess: hs..hess_entries.len(),
-                    });
-                }
-            }
-            g_lower.extend_from_slice(&con.lower);
-            g_upper.extend_from_slice(&con.upper);
-            row += con.rows();
-        }
-
-        let (jac_pattern, jac_slots) = merge_pattern(&jac_entries);
-        let (hess_pattern, hess_slots) = merge_pattern(&hess_entries);
+        let (jac_pattern, jac_slots) = merge_pattern(&requested.jac);
+        let (hess_pattern, hess_slots) = merge_pattern(&requested.hess);
         let hess_map = |r: &std::ops::Range<usize>| {
             r.clone()
-                .map(|k| (hess_slots[k], hess_mults[k]))
+                .map(|k| (hess_slots[k], requested.hess_mults[k]))
                 .collect::<Vec<_>>()
         };
+        // The costs' gather and output buffers: the largest any cost needs
+        // (the constraints have their own, see `Scratch`).
+        let max_in = prog.costs.iter().map(|c| c.vars.len()).max().unwrap_or(0);
+        let max_local = pending_costs
+            .iter()
+            .map(|p| p.grad_cols.len().max(p.hess.len()))
+            .fold(1, usize::max);
         let costs = pending_costs
             .into_iter()
             .map(|p| CostSlot {
@@ -629,66 +711,33 @@ impl<'p> Assembly<'p> {
                 rows: p.rows,
                 jac_map: jac_slots[p.jac.clone()].to_vec(),
                 hess_map: hess_map(&p.hess),
-                auxiliary: match &prog.constraints[p.binding].term {
-                    ConstraintTerm::Generic(f) => {
-                        let nv = prog.constraints[p.binding].vars.len();
-                        let mut a = f.auxiliary_inputs();
-                        a.retain(|&k| k < nv);
-                        a.sort_unstable();
-                        a.dedup();
-                        a
-                    }
-                    _ => Vec::new(),
-                },
+                auxiliary: auxiliary_inputs(prog, p.binding),
             })
             .collect::<Vec<_>>();
-        // An auxiliary unknown belongs to the first binding that declares
-        // it: a later one does not write it.
-        let mut auxiliary_variables = vec![false; n];
-        let mut auxiliary_rows = vec![false; row];
-        for slot in &mut constraints {
-            let vars = &prog.constraints[slot.binding].vars;
-            slot.auxiliary.retain(|&k| !auxiliary_variables[vars[k]]);
-            for &k in &slot.auxiliary {
-                auxiliary_variables[vars[k]] = true;
-            }
-            if !slot.auxiliary.is_empty() {
-                auxiliary_rows[slot.row_offset..slot.row_offset + slot.rows].fill(true);
-            }
-        }
+        let (auxiliary_variables, auxiliary_rows) = mark_auxiliary(prog, &mut constraints, m);
 
-        // A binding's buffer lengths: inputs, multipliers, local values.
-        let lengths = |slot: &ConstraintSlot| {
-            let con = &prog.constraints[slot.binding];
-            let generic = matches!(con.term, ConstraintTerm::Generic(_));
-            (
-                con.vars.len(),
-                if generic {
-                    slot.rows.max(slot.auxiliary.len())
-                } else {
-                    0
-                },
-                slot.rows.max(slot.jac_map.len()).max(slot.hess_map.len()),
-            )
-        };
         let largest = constraints
             .iter()
-            .map(lengths)
+            .map(|slot| buffer_lengths(prog, slot))
             .fold((0, 0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2.max(b.2)));
         let chunks = work_chunks(prog, &constraints);
         // Buffers of their own only where the evaluations can split.
         let scratch: Vec<Scratch> = match chunks {
             Some(_) => constraints
                 .iter()
-                .map(|slot| Scratch::new(lengths(slot)))
+                .map(|slot| Scratch::new(buffer_lengths(prog, slot)))
                 .collect(),
             None => Vec::new(),
         };
         let shared = Scratch::new(largest);
+        let convexifiable = prog.constraints.iter().any(|c| match &c.term {
+            ConstraintTerm::Generic(f) => f.has_hessian_convexification(),
+            _ => false,
+        });
         Self {
             prog,
             n,
-            m: row,
+            m,
             x_lower,
             x_upper,
             g_lower,
@@ -697,8 +746,8 @@ impl<'p> Assembly<'p> {
             jac_cols: jac_pattern.iter().map(|e| e.1).collect(),
             hess_rows: hess_pattern.iter().map(|e| e.0).collect(),
             hess_cols: hess_pattern.iter().map(|e| e.1).collect(),
-            hessian_available: missing_hessian.is_none(),
-            missing_hessian,
+            hessian_available: requested.missing_hessian.is_none(),
+            missing_hessian: requested.missing_hessian,
             convexifiable,
             costs,
             constraints,
