@@ -12,11 +12,11 @@
 //! The approximation error is the paper's Table I metric
 //! `(phi_mott - phi_exact) / phi_exact` over the non-penetrating pairs.
 
-use crate::distance::polytope_distance;
+use crate::distance::{SignedDistance, polytope_distance};
 use crate::error::Result;
 use crate::min_scaling::min_scaling_lp;
 use crate::reference::smooth_distance;
-use crate::scene::StaticScene;
+use crate::scene::{SceneBody, StaticScene};
 use crate::smooth::{SmoothPolytope, Smoothing, ybar};
 use crate::solver::MottSolver;
 use serde::Serialize;
@@ -186,13 +186,119 @@ fn stats(errs: &[(f64, f64)], pairs: usize, empty: usize, max_inset: f64) -> Err
     }
 }
 
-/// Runs the static scene.
-pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticReport> {
-    let pairs: Vec<_> = scene
-        .pairs
+/// The median of three runs of `f`: the last result and the median time
+/// (s), one pair's time without the noise of a cold cache or a preemption.
+fn median_of_three<T>(mut f: impl FnMut() -> T) -> (T, f64) {
+    let mut times = [0.0f64; 3];
+    let mut result = None;
+    for t_k in &mut times {
+        let t = Instant::now();
+        result = Some(f());
+        *t_k = t.elapsed().as_secs_f64();
+    }
+    times.sort_by(f64::total_cmp);
+    (result.expect("three runs"), times[1])
+}
+
+/// What the pairs of one `rho` add up to, for its [`RhoSummary`]. Index
+/// 0 of the arrays is the paper's smoothing, 1 the one-sided one.
+#[derive(Default)]
+struct RhoTally {
+    /// Per smoothing: (reference minus exact, exact) of the pairs apart.
+    errs: [Vec<(f64, f64)>; 2],
+    /// Per smoothing: pairs smoothed, pairs with an empty smoothed set.
+    counts: [(usize, usize); 2],
+    /// Per smoothing: the largest inset of the bodies sampled.
+    insets: [f64; 2],
+    /// The dedicated solver on the paper's smoothing: time (s), solves,
+    /// fallbacks, and the largest error against the reference.
+    fast_time: f64,
+    fast_n: usize,
+    fast_fallbacks: usize,
+    fast_error: f64,
+    /// The dedicated solver's failures (errors, or more than 1e-6 from
+    /// the reference), both smoothings.
+    fast_failures: usize,
+    /// The Ipopt solve: time (s), solves, failures, largest error.
+    ip_time: f64,
+    ip_n: usize,
+    ip_failures: usize,
+    ip_error: f64,
+}
+
+impl RhoTally {
+    /// The summary of `rho`, with the minimum-scaling LP's time and
+    /// failures (the same for every `rho`).
+    fn summary(&self, rho: u32, dcol_us: f64, dcol_failures: usize) -> RhoSummary {
+        let paper = stats(
+            &self.errs[0],
+            self.counts[0].0,
+            self.counts[0].1,
+            self.insets[0],
+        );
+        let one = stats(
+            &self.errs[1],
+            self.counts[1].0,
+            self.counts[1].1,
+            self.insets[1],
+        );
+        let idx = (rho as usize).checked_sub(1).filter(|&i| i < 9);
+        RhoSummary {
+            rho,
+            pairs: self.counts[0].0,
+            empty: self.counts[0].1,
+            failures: self.fast_failures + self.ip_failures + dcol_failures,
+            fast_failures: self.fast_failures,
+            fast_fallbacks: self.fast_fallbacks,
+            ipopt_failures: self.ip_failures,
+            ipopt_ms: (self.ip_n > 0).then(|| self.ip_time * 1e3 / self.ip_n as f64),
+            fast_us: self.fast_time * 1e6 / self.fast_n.max(1) as f64,
+            dcol_us,
+            solver_error_max: self.fast_error,
+            ipopt_error_max: (self.ip_n > 0).then_some(self.ip_error),
+            error_pct: paper.mean_pct,
+            error_median_pct: paper.median_pct,
+            error_mean_mm: paper.mean_mm,
+            paper,
+            one_sided: one,
+            paper_table_ms: idx.map(|i| PAPER_TABLE_I[i].0),
+            paper_table_pct: idx.map(|i| PAPER_TABLE_I[i].1),
+            spec_median_pct: idx.map(|i| SPEC_MEDIAN_PCT[i]),
+        }
+    }
+}
+
+/// Body-frame vertices of `body` in the world.
+fn world_vertices(body: &SceneBody) -> Vec<[f64; 3]> {
+    body.polytope
+        .vertices()
         .iter()
-        .take(opts.limit.unwrap_or(usize::MAX))
-        .collect();
+        .map(|v| body.pose.transform_point(v).coords.into())
+        .collect()
+}
+
+/// The minimum-scaling LP on every pair (it does not depend on `rho`):
+/// its offsets (`scale - 1`) and the mean over pairs of one pair's median
+/// time (us).
+fn timed_min_scaling(pairs: &[&[SceneBody; 2]]) -> (Vec<Result<f64>>, f64) {
+    let mut dcol = Vec::with_capacity(pairs.len());
+    let mut dcol_time = 0.0;
+    for [a, b] in pairs {
+        let (r, dt) = median_of_three(|| {
+            min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).map(|r| r.0 - 1.0)
+        });
+        dcol_time += dt;
+        dcol.push(r);
+    }
+    (dcol, dcol_time * 1e6 / pairs.len().max(1) as f64)
+}
+
+/// Per pair: the exact distance, and both bodies' facet widths `ybar`.
+type Prepared = (Vec<SignedDistance>, Vec<[Vec<f64>; 2]>);
+
+/// The exact distance and the facets' `ybar` of each pair (they do not
+/// depend on `rho`), each error naming its pair (and body).
+fn prepare(pairs: &[&[SceneBody; 2]]) -> Result<Prepared> {
     let exact = pairs
         .iter()
         .enumerate()
@@ -211,49 +317,30 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
             ])
         })
         .collect::<Result<Vec<_>>>()?;
-    // minimum scaling does not depend on rho: time it once per pair
-    let mut dcol = Vec::with_capacity(pairs.len());
-    let mut dcol_time = 0.0;
-    for [a, b] in &pairs {
-        let mut times = [0.0f64; 3];
-        let mut r = Err(crate::GeometryError::Empty);
-        for t_k in &mut times {
-            let t = Instant::now();
-            r = min_scaling_lp(&a.polytope, &a.pose, &b.polytope, &b.pose).map(|r| r.0 - 1.0);
-            *t_k = t.elapsed().as_secs_f64();
-        }
-        times.sort_by(f64::total_cmp);
-        dcol_time += times[1];
-        dcol.push(r);
-    }
-    let dcol_us = dcol_time * 1e6 / pairs.len().max(1) as f64;
+    Ok((exact, ybars))
+}
+
+/// Runs the static scene.
+pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticReport> {
+    let pairs: Vec<_> = scene
+        .pairs
+        .iter()
+        .take(opts.limit.unwrap_or(usize::MAX))
+        .collect();
+    let (exact, ybars) = prepare(&pairs)?;
+    let (dcol, dcol_us) = timed_min_scaling(&pairs);
     let dcol_failures = dcol.iter().filter(|r| r.is_err()).count();
     let solver = MottSolver::default();
     let mut summaries = Vec::new();
     let mut records = Vec::new();
     for &rho in &opts.rho {
-        let mut errs = [Vec::new(), Vec::new()];
-        let mut counts = [(0usize, 0usize), (0, 0)];
-        let mut insets = [0.0f64, 0.0];
-        let (mut fast_time, mut fast_n, mut fast_fail, mut fast_fb, mut serr) =
-            (0.0, 0usize, 0usize, 0usize, 0.0f64);
-        let (mut ip_time, mut ip_n, mut ip_fail, mut ip_err) = (0.0, 0usize, 0usize, 0.0f64);
+        let mut tally = RhoTally::default();
         for (p, [a, b]) in pairs.iter().enumerate() {
             let mut rec = PairRecord {
                 pair: p,
                 rho,
-                vertices_i: a
-                    .polytope
-                    .vertices()
-                    .iter()
-                    .map(|v| a.pose.transform_point(v).coords.into())
-                    .collect(),
-                vertices_j: b
-                    .polytope
-                    .vertices()
-                    .iter()
-                    .map(|v| b.pose.transform_point(v).coords.into())
-                    .collect(),
+                vertices_i: world_vertices(a),
+                vertices_j: world_vertices(b),
                 phi_exact: exact[p].phi,
                 phi_reference: None,
                 phi_fast: None,
@@ -272,7 +359,7 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
                     (Ok(si), Ok(sj)) => (si, sj),
                     (Err(e), _) | (_, Err(e)) => {
                         if matches!(e, crate::GeometryError::EmptySmoothedSet { .. }) {
-                            counts[s].1 += 1;
+                            tally.counts[s].1 += 1;
                             continue;
                         }
                         return Err(
@@ -280,105 +367,84 @@ pub fn run_static(scene: &StaticScene, opts: &StaticOptions) -> Result<StaticRep
                         );
                     }
                 };
-                counts[s].0 += 1;
+                tally.counts[s].0 += 1;
                 if opts.records || p < 4 {
                     // the inset is costly: a sample of bodies unless records are asked
-                    insets[s] = insets[s].max(si.inset()?).max(sj.inset()?);
+                    tally.insets[s] = tally.insets[s].max(si.inset()?).max(sj.inset()?);
                 }
                 let r = smooth_distance(&si, &a.pose, &sj, &b.pose, &[exact[p].normal])
                     .map_err(|e| e.context(format!("pair {p}, reference distance")))?;
-                // the median of three solves: one pair's time without the
-                // noise of a cold cache or a preemption
-                let mut times = [0.0f64; 3];
-                let mut fast = Err(crate::GeometryError::Empty);
-                for t_k in &mut times {
-                    let t = Instant::now();
-                    fast = solver.query(&si, &a.pose, &sj, &b.pose);
-                    *t_k = t.elapsed().as_secs_f64();
-                }
-                times.sort_by(f64::total_cmp);
-                let dt = times[1];
-                let fast_phi = match &fast {
-                    Ok(f) => Some(f.phi),
-                    Err(_) => None,
-                };
+                let (fast, dt) = median_of_three(|| solver.query(&si, &a.pose, &sj, &b.pose));
+                let fast_phi = fast.as_ref().ok().map(|f| f.phi);
                 if sm == Smoothing::Paper {
-                    fast_time += dt;
-                    fast_n += 1;
+                    tally.fast_time += dt;
+                    tally.fast_n += 1;
                     match &fast {
                         Ok(f) => {
                             if f.fallback {
-                                fast_fb += 1;
+                                tally.fast_fallbacks += 1;
                             }
                             let e = (f.phi - r.phi).abs();
-                            serr = serr.max(e);
+                            tally.fast_error = tally.fast_error.max(e);
                             if e > 1e-6 {
-                                fast_fail += 1;
+                                tally.fast_failures += 1;
                             }
                         }
-                        Err(_) => fast_fail += 1,
+                        Err(_) => tally.fast_failures += 1,
                     }
                     rec.phi_reference = Some(r.phi);
                     rec.phi_fast = fast_phi;
                     if opts.ipopt {
-                        let t = Instant::now();
-                        let ip = crate::program::ipopt_query(&si, &a.pose, &sj, &b.pose, false);
-                        ip_time += t.elapsed().as_secs_f64();
-                        ip_n += 1;
-                        match ip {
-                            Ok(s) => {
-                                let e = (s.phi - r.phi).abs();
-                                ip_err = ip_err.max(e);
-                                if e > 1e-6 {
-                                    ip_fail += 1;
-                                }
-                                rec.phi_ipopt = Some(s.phi);
-                            }
-                            Err(_) => ip_fail += 1,
-                        }
+                        rec.phi_ipopt = ipopt_query(&mut tally, &si, &a.pose, &sj, &b.pose, r.phi);
                     }
                 } else {
                     rec.phi_one_sided = Some(r.phi);
                     rec.phi_fast_one_sided = fast_phi;
                     if fast_phi.is_none_or(|f| (f - r.phi).abs() > 1e-6) {
-                        fast_fail += 1;
+                        tally.fast_failures += 1;
                     }
                 }
                 if exact[p].phi > 0.0 {
-                    errs[s].push((r.phi - exact[p].phi, exact[p].phi));
+                    tally.errs[s].push((r.phi - exact[p].phi, exact[p].phi));
                 }
             }
             if opts.records {
                 records.push(rec);
             }
         }
-        let paper = stats(&errs[0], counts[0].0, counts[0].1, insets[0]);
-        let one = stats(&errs[1], counts[1].0, counts[1].1, insets[1]);
-        let idx = (rho as usize).checked_sub(1).filter(|&i| i < 9);
-        summaries.push(RhoSummary {
-            rho,
-            pairs: counts[0].0,
-            empty: counts[0].1,
-            failures: fast_fail + ip_fail + dcol_failures,
-            fast_failures: fast_fail,
-            fast_fallbacks: fast_fb,
-            ipopt_failures: ip_fail,
-            ipopt_ms: (ip_n > 0).then(|| ip_time * 1e3 / ip_n as f64),
-            fast_us: fast_time * 1e6 / fast_n.max(1) as f64,
-            dcol_us,
-            solver_error_max: serr,
-            ipopt_error_max: (ip_n > 0).then_some(ip_err),
-            error_pct: paper.mean_pct,
-            error_median_pct: paper.median_pct,
-            error_mean_mm: paper.mean_mm,
-            paper,
-            one_sided: one,
-            paper_table_ms: idx.map(|i| PAPER_TABLE_I[i].0),
-            paper_table_pct: idx.map(|i| PAPER_TABLE_I[i].1),
-            spec_median_pct: idx.map(|i| SPEC_MEDIAN_PCT[i]),
-        });
+        summaries.push(tally.summary(rho, dcol_us, dcol_failures));
     }
     Ok(StaticReport { summaries, records })
+}
+
+/// The Ipopt MOTT solve of one pair, timed once and counted in `tally`
+/// against the reference offset `reference`; its offset if it solved.
+fn ipopt_query(
+    tally: &mut RhoTally,
+    si: &SmoothPolytope,
+    pose_i: &crate::Pose,
+    sj: &SmoothPolytope,
+    pose_j: &crate::Pose,
+    reference: f64,
+) -> Option<f64> {
+    let t = Instant::now();
+    let ip = crate::program::ipopt_query(si, pose_i, sj, pose_j, false);
+    tally.ip_time += t.elapsed().as_secs_f64();
+    tally.ip_n += 1;
+    match ip {
+        Ok(s) => {
+            let e = (s.phi - reference).abs();
+            tally.ip_error = tally.ip_error.max(e);
+            if e > 1e-6 {
+                tally.ip_failures += 1;
+            }
+            Some(s.phi)
+        }
+        Err(_) => {
+            tally.ip_failures += 1;
+            None
+        }
+    }
 }
 
 /// The human-readable table of a report.
