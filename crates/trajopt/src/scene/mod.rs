@@ -460,6 +460,16 @@ impl Scene {
     /// reachable in `knots - 1` steps; start and goal free of collision
     /// (exact distance `> 0` for every pair). The loader calls it last.
     pub fn validate(&self) -> Result<(), SceneError> {
+        self.check_sizes()?;
+        self.check_coordinates()?;
+        self.check_reachable()?;
+        self.check_pairs()?;
+        self.check_endpoints_free()
+    }
+
+    /// `knots` and `rho` in range, something moves, and every per-variable
+    /// list has one value per variable.
+    fn check_sizes(&self) -> Result<(), SceneError> {
         let origin = || self.source.clone();
         if !(3..=MAX_KNOTS).contains(&self.knots) {
             return Err(SceneError::Knots {
@@ -500,6 +510,16 @@ impl Scene {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Per coordinate: start and goal finite and within the limits, the
+    /// step limit positive and finite, the limits ordered (after
+    /// [`Scene::check_sizes`], as every check after it: one value per
+    /// variable in each list).
+    fn check_coordinates(&self) -> Result<(), SceneError> {
+        let origin = || self.source.clone();
+        let n = self.num_variables();
         let names = self.variable_names();
         let kinds = self.coordinate_kinds();
         for k in 0..n {
@@ -544,7 +564,14 @@ impl Scene {
                 }
             }
         }
-        // Reachability: the largest |goal - start| / step against T - 1.
+        Ok(())
+    }
+
+    /// The goal reachable from the start in `knots - 1` steps: the largest
+    /// `|goal - start| / step` against `knots - 1`.
+    fn check_reachable(&self) -> Result<(), SceneError> {
+        let origin = || self.source.clone();
+        let (names, kinds) = (self.variable_names(), self.coordinate_kinds());
         let available = (self.knots - 1) as f64;
         for (k, ratio) in self.steps_needed().into_iter().enumerate() {
             if ratio > available * (1.0 + REACH_TOLERANCE) {
@@ -566,7 +593,13 @@ impl Scene {
                 });
             }
         }
-        // Pairs.
+        Ok(())
+    }
+
+    /// Every pair of two distinct bodies, listed once; every body on a link
+    /// of the model.
+    fn check_pairs(&self) -> Result<(), SceneError> {
+        let origin = || self.source.clone();
         let mut seen = std::collections::HashSet::new();
         for (p, &(i, j)) in self.pairs.iter().enumerate() {
             if i >= self.bodies.len() || j >= self.bodies.len() || i == j {
@@ -598,7 +631,13 @@ impl Scene {
                 });
             }
         }
-        // Endpoints free of collision.
+        Ok(())
+    }
+
+    /// Start and goal free of collision (exact distance `> 0` for every
+    /// pair); the error names the deepest pair.
+    fn check_endpoints_free(&self) -> Result<(), SceneError> {
+        let origin = || self.source.clone();
         for (which, q) in [("start", &self.start), ("goal", &self.goal)] {
             let phi = self.exact_clearances(q)?;
             let colliding: Vec<usize> = (0..phi.len()).filter(|&p| phi[p] <= 0.0).collect();
