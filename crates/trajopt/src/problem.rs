@@ -461,8 +461,24 @@ impl Ctx<'_> {
         margins: &[f64],
         q_guess: &[f64],
     ) -> Result<KnotConstraint, TrajoptError> {
+        let at = self.site(prog, q, site, pair_idx)?;
+        match self.method.form() {
+            Some(form) => self.add_mott(prog, at, form, margins, q_guess),
+            None => self.add_offset(prog, at, margins, q_guess),
+        }
+    }
+
+    /// The pairs, names, variables and (in elastic mode) the new slacks of
+    /// a collision constraint at `site`.
+    fn site<'s>(
+        &self,
+        prog: &mut MathematicalProgram,
+        q: &MatrixVariables,
+        site: Site,
+        pair_idx: &'s [usize],
+    ) -> Result<SiteParts<'s>, TrajoptError> {
         let scene = self.scene;
-        let pairs: Vec<(usize, usize)> = pair_idx.iter().map(|&p| scene.pairs[p]).collect();
+        let pairs = pair_idx.iter().map(|&p| scene.pairs[p]).collect();
         let names: Vec<String> = pair_idx
             .iter()
             .map(|&p| scene.pair_name(p).unwrap_or_default())
@@ -482,15 +498,9 @@ impl Ctx<'_> {
             Site::Added(t) => format!("t{t}+"),
             Site::Between(t, s) => format!("t{t}+{s:.3}"),
         };
-        let wrap = |ev: Arc<dyn mott_program::Evaluator>| -> Arc<dyn mott_program::Evaluator> {
-            match interp {
-                Some(s) => Arc::new(crate::interpolated::Interpolated::new(ev, self.nq, s)),
-                None => ev,
-            }
-        };
         let (slacks, slack_bounds) = match self.elastic {
             Some(w) => {
-                let s = prog.new_continuous_variables(pairs.len(), &format!("{tag}.slack"));
+                let s = prog.new_continuous_variables(names.len(), &format!("{tag}.slack"));
                 let cost = prog.add_linear_cost(&vec![w; s.len()], 0.0, &s)?;
                 prog.set_description(&cost, format!("elastic penalty at {label}"))?;
                 let b = prog.add_bounding_box_constraint(0.0, f64::INFINITY, &s)?;
@@ -499,106 +509,192 @@ impl Ctx<'_> {
             }
             None => (Variables::default(), None),
         };
-        match self.method.form() {
-            Some(form) => {
-                let nz = form.unknowns();
-                let z: Vec<Variables> = names
-                    .iter()
-                    .map(|name| prog.new_continuous_variables(nz, &format!("{tag}.{name}")))
-                    .collect();
-                let inputs =
-                    Variables::concat(&std::iter::once(&qvars).chain(z.iter()).collect::<Vec<_>>());
-                let ev = wrap(Arc::new(
-                    KnotMott::new(self.model.clone(), self.bodies.clone(), &pairs, form)
-                        .with_auxiliary(self.auxiliary)
-                        .with_convexification(self.convexify),
-                ));
-                let constraint = prog.add_constraint_shared(ev, 0.0, 0.0, &inputs)?;
-                prog.set_description(&constraint, format!("MOTT conditions at {label}"))?;
-                let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
-                let hard = self.elastic.is_none();
-                let boxes: Vec<PairBox> = pair_idx.iter().map(|&p| self.boxes[p].clone()).collect();
-                let (lo, hi) = z_bounds(form, &boxes, margins, hard);
-                let zbox = prog.add_bounding_box_constraint(&lo, &hi, &zs)?;
-                prog.set_description(&zbox, format!("MOTT unknown bounds at {label}"))?;
-                let margin_binding = if hard {
-                    MarginBinding::UnknownBounds(zbox)
-                } else {
-                    // phi_p + s_p >= margin_p.
-                    let np = z.len();
-                    let phis: Variables = z.iter().map(|zp| zp[MottForm::PHI]).collect();
-                    let trip: Vec<(usize, usize, f64)> = (0..np)
-                        .flat_map(|p| [(p, p, 1.0), (p, np + p, 1.0)])
-                        .collect();
-                    let a = SparseMatrix::from_triplets(np, 2 * np, &trip)?;
-                    let rows = prog.add_linear_constraint(
-                        &a,
-                        margins,
-                        f64::INFINITY,
-                        &Variables::concat(&[&phis, &slacks]),
-                    )?;
-                    prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
-                    MarginBinding::Rows(rows)
-                };
-                let phi0 =
-                    initialize_mott(scene, self.bodies, &pairs, &names, form, q_guess, &z, prog)?;
-                initialize_slacks(prog, &slacks, &phi0, margins)?;
-                Ok(KnotConstraint {
-                    knot,
-                    pairs: pair_idx.to_vec(),
-                    z,
-                    constraint,
-                    margins: margin_binding,
-                    slacks,
-                    slack_bounds,
-                })
-            }
-            None => {
-                let elastic_on = self.elastic.is_some();
-                let (ev, what): (Arc<dyn mott_program::Evaluator>, &str) =
-                    if self.method == Method::Dcol {
-                        let ev = KnotDcol::with_elastic(
-                            self.model.clone(),
-                            self.bodies.clone(),
-                            &pairs,
-                            elastic_on,
-                        );
-                        (Arc::new(ev), "minimum scaling")
-                    } else {
-                        let ev = crate::reduced_constraint::KnotMottReduced::new(
-                            self.model.clone(),
-                            self.bodies.clone(),
-                            &pairs,
-                            elastic_on,
-                        )
-                        .with_convexification(self.convexify);
-                        (Arc::new(ev), "MOTT offset")
-                    };
-                if !slacks.is_empty() {
-                    let mut y = vec![0.0; pairs.len()];
-                    let mut x = q_guess.to_vec();
-                    x.extend(std::iter::repeat_n(0.0, slacks.len()));
-                    ev.eval(&x, &mut y).map_err(|e| TrajoptError::Evaluation {
-                        context: format!("initial {what} at {label}"),
-                        message: e.to_string(),
-                    })?;
-                    initialize_slacks(prog, &slacks, &y, margins)?;
-                }
-                let inputs = Variables::concat(&[&qvars, &slacks]);
-                let c = prog.add_constraint_shared(wrap(ev), margins, f64::INFINITY, &inputs)?;
-                prog.set_description(&c, format!("{what} at {label}"))?;
-                Ok(KnotConstraint {
-                    knot,
-                    pairs: pair_idx.to_vec(),
-                    z: Vec::new(),
-                    constraint: c,
-                    margins: MarginBinding::Rows(c),
-                    slacks,
-                    slack_bounds,
-                })
-            }
+        Ok(SiteParts {
+            pair_idx,
+            pairs,
+            names,
+            label,
+            tag,
+            knot,
+            qvars,
+            interp,
+            slacks,
+            slack_bounds,
+        })
+    }
+
+    /// `ev`, evaluated at fraction `interp` of a segment when the site is
+    /// between two knots.
+    fn at_fraction(
+        &self,
+        ev: Arc<dyn mott_program::Evaluator>,
+        interp: Option<f64>,
+    ) -> Arc<dyn mott_program::Evaluator> {
+        match interp {
+            Some(s) => Arc::new(crate::interpolated::Interpolated::new(ev, self.nq, s)),
+            None => ev,
         }
     }
+
+    /// The MOTT conditions of the site's pairs in `form`, with their
+    /// unknowns (bounded by the pairs' boxes) and the margins: on `phi`'s
+    /// bound when hard, as rows `phi + slack >= margin` when elastic.
+    fn add_mott(
+        &self,
+        prog: &mut MathematicalProgram,
+        at: SiteParts,
+        form: MottForm,
+        margins: &[f64],
+        q_guess: &[f64],
+    ) -> Result<KnotConstraint, TrajoptError> {
+        let label = &at.label;
+        let nz = form.unknowns();
+        let z: Vec<Variables> = at
+            .names
+            .iter()
+            .map(|name| prog.new_continuous_variables(nz, &format!("{}.{name}", at.tag)))
+            .collect();
+        let inputs = Variables::concat(
+            &std::iter::once(&at.qvars)
+                .chain(z.iter())
+                .collect::<Vec<_>>(),
+        );
+        let ev = self.at_fraction(
+            Arc::new(
+                KnotMott::new(self.model.clone(), self.bodies.clone(), &at.pairs, form)
+                    .with_auxiliary(self.auxiliary)
+                    .with_convexification(self.convexify),
+            ),
+            at.interp,
+        );
+        let constraint = prog.add_constraint_shared(ev, 0.0, 0.0, &inputs)?;
+        prog.set_description(&constraint, format!("MOTT conditions at {label}"))?;
+        let zs = Variables::concat(&z.iter().collect::<Vec<_>>());
+        let hard = self.elastic.is_none();
+        let boxes: Vec<PairBox> = at.pair_idx.iter().map(|&p| self.boxes[p].clone()).collect();
+        let (lo, hi) = z_bounds(form, &boxes, margins, hard);
+        let zbox = prog.add_bounding_box_constraint(&lo, &hi, &zs)?;
+        prog.set_description(&zbox, format!("MOTT unknown bounds at {label}"))?;
+        let margin_binding = if hard {
+            MarginBinding::UnknownBounds(zbox)
+        } else {
+            // phi_p + s_p >= margin_p.
+            let np = z.len();
+            let phis: Variables = z.iter().map(|zp| zp[MottForm::PHI]).collect();
+            let trip: Vec<(usize, usize, f64)> = (0..np)
+                .flat_map(|p| [(p, p, 1.0), (p, np + p, 1.0)])
+                .collect();
+            let a = SparseMatrix::from_triplets(np, 2 * np, &trip)?;
+            let rows = prog.add_linear_constraint(
+                &a,
+                margins,
+                f64::INFINITY,
+                &Variables::concat(&[&phis, &at.slacks]),
+            )?;
+            prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
+            MarginBinding::Rows(rows)
+        };
+        let phi0 = initialize_mott(
+            self.scene,
+            self.bodies,
+            &at.pairs,
+            &at.names,
+            form,
+            q_guess,
+            &z,
+            prog,
+        )?;
+        initialize_slacks(prog, &at.slacks, &phi0, margins)?;
+        Ok(KnotConstraint {
+            knot: at.knot,
+            pairs: at.pair_idx.to_vec(),
+            z,
+            constraint,
+            margins: margin_binding,
+            slacks: at.slacks,
+            slack_bounds: at.slack_bounds,
+        })
+    }
+
+    /// The site's offsets as one constraint `offset (+ slack) >= margin`,
+    /// each evaluated by a query inside the evaluation: minimum scaling
+    /// (`dcol`) or the MOTT query (`mott-bilevel`).
+    fn add_offset(
+        &self,
+        prog: &mut MathematicalProgram,
+        at: SiteParts,
+        margins: &[f64],
+        q_guess: &[f64],
+    ) -> Result<KnotConstraint, TrajoptError> {
+        let elastic_on = self.elastic.is_some();
+        let (ev, what): (Arc<dyn mott_program::Evaluator>, &str) = if self.method == Method::Dcol {
+            let ev = KnotDcol::with_elastic(
+                self.model.clone(),
+                self.bodies.clone(),
+                &at.pairs,
+                elastic_on,
+            );
+            (Arc::new(ev), "minimum scaling")
+        } else {
+            let ev = crate::reduced_constraint::KnotMottReduced::new(
+                self.model.clone(),
+                self.bodies.clone(),
+                &at.pairs,
+                elastic_on,
+            )
+            .with_convexification(self.convexify);
+            (Arc::new(ev), "MOTT offset")
+        };
+        if !at.slacks.is_empty() {
+            let mut y = vec![0.0; at.pairs.len()];
+            let mut x = q_guess.to_vec();
+            x.extend(std::iter::repeat_n(0.0, at.slacks.len()));
+            ev.eval(&x, &mut y).map_err(|e| TrajoptError::Evaluation {
+                context: format!("initial {what} at {}", at.label),
+                message: e.to_string(),
+            })?;
+            initialize_slacks(prog, &at.slacks, &y, margins)?;
+        }
+        let inputs = Variables::concat(&[&at.qvars, &at.slacks]);
+        let c = prog.add_constraint_shared(
+            self.at_fraction(ev, at.interp),
+            margins,
+            f64::INFINITY,
+            &inputs,
+        )?;
+        prog.set_description(&c, format!("{what} at {}", at.label))?;
+        Ok(KnotConstraint {
+            knot: at.knot,
+            pairs: at.pair_idx.to_vec(),
+            z: Vec::new(),
+            constraint: c,
+            margins: MarginBinding::Rows(c),
+            slacks: at.slacks,
+            slack_bounds: at.slack_bounds,
+        })
+    }
+}
+
+/// What [`Ctx::site`] prepares for one collision constraint.
+struct SiteParts<'s> {
+    /// The scene's pair indices, and those pairs' bodies.
+    pair_idx: &'s [usize],
+    pairs: Vec<(usize, usize)>,
+    /// The pairs' names (`a-b`), which name their MOTT unknowns.
+    names: Vec<String>,
+    /// The site in descriptions (`knot 3`, `0.500 of segment 7`) and in
+    /// variable names (`t3`, `t7+0.500`).
+    label: String,
+    tag: String,
+    /// The knot (a segment's first knot for a site between knots).
+    knot: usize,
+    /// The configuration variables (two knots' between knots).
+    qvars: Variables,
+    /// The fraction of the segment, between knots.
+    interp: Option<f64>,
+    /// The elastic slacks, one per pair, and their bounds (elastic mode).
+    slacks: Variables,
+    slack_bounds: Option<Binding>,
 }
 
 /// The box every pair's MOTT unknowns live in, whatever the configuration:
