@@ -251,6 +251,82 @@ pub fn collision_bodies(
         .collect()
 }
 
+/// The cost `sum_t |q^t - goal|^2 = 0.5 x^T (2 I) x - 2 goal^T x + const`
+/// over all knots `x = vec(q)`.
+fn add_goal_cost(
+    prog: &mut MathematicalProgram,
+    scene: &Scene,
+    q: &MatrixVariables,
+) -> Result<(), TrajoptError> {
+    let (t_len, nq) = (scene.knots, scene.num_variables());
+    let all = q.as_vector();
+    let n = all.len();
+    let diag: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 2.0)).collect();
+    let b: Vec<f64> = (0..n).map(|i| -2.0 * scene.goal[i % nq]).collect();
+    let c = t_len as f64 * scene.goal.iter().map(|g| g * g).sum::<f64>();
+    let cost = prog.add_quadratic_cost(&SparseMatrix::from_triplets(n, n, &diag)?, &b, c, all)?;
+    prog.set_description(&cost, "distance to the goal")?;
+    Ok(())
+}
+
+/// The fixed start and goal, and the joint limits at the interior knots.
+fn add_endpoints_and_limits(
+    prog: &mut MathematicalProgram,
+    scene: &Scene,
+    q: &MatrixVariables,
+) -> Result<(), TrajoptError> {
+    let t_len = scene.knots;
+    let start = prog.add_bounding_box_constraint(&scene.start, &scene.start, &q.row(0))?;
+    prog.set_description(&start, "start")?;
+    let goal = prog.add_bounding_box_constraint(&scene.goal, &scene.goal, &q.row(t_len - 1))?;
+    prog.set_description(&goal, "goal")?;
+    if t_len > 2 {
+        let interior: Variables = (1..t_len - 1)
+            .flat_map(|t| q.row(t).as_slice().to_vec())
+            .collect();
+        let lower: Vec<f64> = (1..t_len - 1)
+            .flat_map(|_| scene.lower.iter().copied())
+            .collect();
+        let upper: Vec<f64> = (1..t_len - 1)
+            .flat_map(|_| scene.upper.iter().copied())
+            .collect();
+        let limits = prog.add_bounding_box_constraint(&lower, &upper, &interior)?;
+        prog.set_description(&limits, "joint limits")?;
+    }
+    Ok(())
+}
+
+/// The velocity limits `-step <= q^{t+1} - q^t <= step`, one row per
+/// segment and coordinate.
+fn add_velocity_limits(
+    prog: &mut MathematicalProgram,
+    scene: &Scene,
+    q: &MatrixVariables,
+) -> Result<(), TrajoptError> {
+    let (t_len, nq) = (scene.knots, scene.num_variables());
+    let all = q.as_vector();
+    let n = all.len();
+    let rows = (t_len - 1) * nq;
+    let mut trip = Vec::with_capacity(2 * rows);
+    for t in 0..t_len - 1 {
+        for k in 0..nq {
+            let r = t * nq + k;
+            trip.push((r, t * nq + k, -1.0));
+            trip.push((r, (t + 1) * nq + k, 1.0));
+        }
+    }
+    let steps: Vec<f64> = (0..rows).map(|r| scene.step_limits[r % nq]).collect();
+    let neg: Vec<f64> = steps.iter().map(|s| -s).collect();
+    let vel = prog.add_linear_constraint(
+        &SparseMatrix::from_triplets(rows, n, &trip)?,
+        &neg,
+        &steps,
+        all,
+    )?;
+    prog.set_description(&vel, "velocity limits")?;
+    Ok(())
+}
+
 impl TrajectoryProgram {
     /// Builds the program of `scene` with `margins[p][t]` (pair, knot) as
     /// the lower bound of the offsets, the start `guess` (default: the
@@ -278,55 +354,9 @@ impl TrajectoryProgram {
         let mut prog = MathematicalProgram::new();
         prog.set_parallel_evaluation(parallel_evaluation);
         let q = prog.new_continuous_variables_matrix(t_len, nq, "q");
-        let all = q.as_vector().clone();
-
-        // Cost: sum_t |q^t - goal|^2 = 0.5 x^T (2 I) x - 2 goal^T x + const.
-        let n = all.len();
-        let diag: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 2.0)).collect();
-        let b: Vec<f64> = (0..n).map(|i| -2.0 * scene.goal[i % nq]).collect();
-        let c = t_len as f64 * scene.goal.iter().map(|g| g * g).sum::<f64>();
-        let cost =
-            prog.add_quadratic_cost(&SparseMatrix::from_triplets(n, n, &diag)?, &b, c, &all)?;
-        prog.set_description(&cost, "distance to the goal")?;
-
-        // Endpoints and limits.
-        let start = prog.add_bounding_box_constraint(&scene.start, &scene.start, &q.row(0))?;
-        prog.set_description(&start, "start")?;
-        let goal = prog.add_bounding_box_constraint(&scene.goal, &scene.goal, &q.row(t_len - 1))?;
-        prog.set_description(&goal, "goal")?;
-        if t_len > 2 {
-            let interior: Variables = (1..t_len - 1)
-                .flat_map(|t| q.row(t).as_slice().to_vec())
-                .collect();
-            let lower: Vec<f64> = (1..t_len - 1)
-                .flat_map(|_| scene.lower.iter().copied())
-                .collect();
-            let upper: Vec<f64> = (1..t_len - 1)
-                .flat_map(|_| scene.upper.iter().copied())
-                .collect();
-            let limits = prog.add_bounding_box_constraint(&lower, &upper, &interior)?;
-            prog.set_description(&limits, "joint limits")?;
-        }
-
-        // Velocity limits: q^{t+1} - q^t in [-step, step].
-        let rows = (t_len - 1) * nq;
-        let mut trip = Vec::with_capacity(2 * rows);
-        for t in 0..t_len - 1 {
-            for k in 0..nq {
-                let r = t * nq + k;
-                trip.push((r, t * nq + k, -1.0));
-                trip.push((r, (t + 1) * nq + k, 1.0));
-            }
-        }
-        let steps: Vec<f64> = (0..rows).map(|r| scene.step_limits[r % nq]).collect();
-        let neg: Vec<f64> = steps.iter().map(|s| -s).collect();
-        let vel = prog.add_linear_constraint(
-            &SparseMatrix::from_triplets(rows, n, &trip)?,
-            &neg,
-            &steps,
-            &all,
-        )?;
-        prog.set_description(&vel, "velocity limits")?;
+        add_goal_cost(&mut prog, scene, &q)?;
+        add_endpoints_and_limits(&mut prog, scene, &q)?;
+        add_velocity_limits(&mut prog, scene, &q)?;
 
         // Collision constraints at the interior knots.
         let guess = match guess {
