@@ -4,7 +4,7 @@
 
 use super::outcome::{RoundsEnd, SLACK_TOLERANCE, VerifiedRound, outcome, trajectory_of};
 use super::placement::{FastestLine, active_pairs, crossing_subknots};
-use super::repair::{local_inset, repair};
+use super::repair::{Repair, local_inset};
 use super::{Backend, ProgressEvent, SceneBodies, SolveOptions, SolveOutcome, Stage, Tally};
 use crate::error::TrajoptError;
 use crate::problem::{ProgramSpec, SubKnot, TrajectoryProgram, collision_bodies};
@@ -428,17 +428,14 @@ pub(super) fn attempt(
         let trajectory = &last.trajectory;
         let inset = |p: usize, t: usize, f: f64| local_inset(scene, &bodies, trajectory, p, t, f);
         let before = subknots.len();
+        let repair = Repair {
+            settings: ss,
+            outer,
+            inset: &inset,
+            active: active.as_deref().zip(active_distance),
+        };
         let added = options.safe
-            && repair(
-                &mut margins,
-                &mut subknots,
-                &last.verification,
-                ss,
-                outer,
-                &inset,
-                &mut seen,
-                active.as_deref().zip(active_distance),
-            );
+            && repair.apply(&mut margins, &mut subknots, &mut seen, &last.verification);
         // The next round starts at this one's variables with the elastic
         // slacks at zero.
         let mut x = last.result.x().to_vec();

@@ -99,158 +99,248 @@ const SPREAD: [f64; 3] = [0.25, 0.5, 0.75];
 /// sets keep the rules before.
 const NEIGHBOUR_DISTANCE: f64 = 0.15;
 
-/// The repair of the safe mode (module docs, step 3). Returns true when a
-/// sub-knot was added (the program must be rebuilt). `inset(p, t, s)`
-/// is the [`local_inset`] of pair `p` at fraction `s` of segment `t`;
-/// `seen[p][t]` is the largest local inset of pair `p` met where segment
-/// `t` was not certified, over the earlier rounds (updated here);
-/// `active` is the active set of the first build and its distance
-/// ([`ActiveSet::distance`](super::ActiveSet::distance)), if any.
-#[allow(clippy::too_many_arguments)] // the repair's whole state, each used
-pub(super) fn repair(
-    margins: &mut [Vec<f64>],
-    subknots: &mut Vec<SubKnot>,
-    v: &Verification,
-    s: &SafeSettings,
-    outer: bool,
-    inset: &dyn Fn(usize, usize, f64) -> f64,
-    seen: &mut [Vec<f64>],
-    active: Option<(&[Vec<bool>], f64)>,
-) -> bool {
-    let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
-    // The least margin at fraction `f` of segment `t` of pair `p`: the
-    // local inset there plus the target and the step.
-    let floor = |p: usize, t: usize, f: f64| inset(p, t, f) + s.target + s.step;
-    let mut added = false;
-    for (p, m) in margins.iter_mut().enumerate() {
-        // `seen[p][t]`: the largest local inset met where segment `t`
-        // overlapped in an earlier round; the rows of this round are
-        // recorded after the sub-knots are placed.
-        let before = seen[p].clone();
-        for (t, st) in seen[p].iter_mut().enumerate().take(last) {
-            if !v.certified[p][t] {
-                *st = st.max(inset(p, t, v.segment_argmin[p][t]));
-            }
-        }
-        let seen_near = |t: usize| -> f64 {
-            let lo = t.saturating_sub(SLIDE_SEGMENTS);
-            let hi = (t + SLIDE_SEGMENTS + 1).min(before.len());
-            before
-                .get(lo..hi)
-                .map_or(0.0, |b| b.iter().copied().fold(0.0, f64::max))
-        };
-        if !outer {
-            for (t, (mt, &c)) in m
-                .iter_mut()
-                .zip(&v.clearance[p])
-                .enumerate()
-                .take(last)
-                .skip(1)
-            {
-                if c < s.target {
-                    let grown = *mt + s.target - c + s.step + 0.5 * *mt;
-                    *mt = grown.max(floor(p, t, 0.0));
+/// What the repair of the safe mode (module docs, step 3) reads besides a
+/// round's verification.
+pub(super) struct Repair<'a> {
+    /// The target, step and the other settings of the safe mode.
+    pub settings: &'a SafeSettings,
+    /// Outer sets (only the segments are repaired) or inner sets.
+    pub outer: bool,
+    /// `inset(p, t, s)`: the [`local_inset`] of pair `p` at fraction `s`
+    /// of segment `t` of the round's trajectory.
+    pub inset: &'a dyn Fn(usize, usize, f64) -> f64,
+    /// The active set of the first build and its distance
+    /// ([`ActiveSet::distance`](super::ActiveSet::distance)), if any.
+    pub active: Option<(&'a [Vec<bool>], f64)>,
+}
+
+impl Repair<'_> {
+    /// Raises `margins[p][t]` and adds `subknots` where `v` found the
+    /// round short; returns true when a sub-knot was added (the program
+    /// must be rebuilt). `seen[p][t]` is the largest local inset of pair
+    /// `p` met where segment `t` was not certified, over the earlier
+    /// rounds (updated here).
+    pub fn apply(
+        &self,
+        margins: &mut [Vec<f64>],
+        subknots: &mut Vec<SubKnot>,
+        seen: &mut [Vec<f64>],
+        v: &Verification,
+    ) -> bool {
+        let last = v.clearance.first().map_or(0, |c| c.len().saturating_sub(1));
+        let mut added = false;
+        for (p, m) in margins.iter_mut().enumerate() {
+            // The rows of this round are recorded in `seen` before the
+            // sub-knots are placed, which read the earlier rounds' only.
+            let before = seen[p].clone();
+            for (t, st) in seen[p].iter_mut().enumerate().take(last) {
+                if !v.certified[p][t] {
+                    *st = st.max((self.inset)(p, t, v.segment_argmin[p][t]));
                 }
             }
+            let pair = PairRepair {
+                repair: self,
+                p,
+                v,
+                last,
+                before,
+            };
+            if !self.outer {
+                pair.raise_knot_margins(m);
+            }
+            if self.outer {
+                added |= pair.neighbour_subknots(subknots);
+            }
+            added |= pair.repair_segments(subknots);
         }
-        // A new sub-knot at fraction `f` of segment `t`: the larger of its
-        // floor and the insets met nearby in earlier rounds.
-        let new_subknot = |t: usize, f: f64| SubKnot {
+        if let Some((active, distance)) = self.active {
+            added |= activate_knots(margins, subknots, v, last, active, distance);
+        }
+        added
+    }
+}
+
+/// The repair of one pair `p` after a round.
+struct PairRepair<'r, 'a> {
+    repair: &'r Repair<'a>,
+    p: usize,
+    v: &'r Verification,
+    /// The last knot (the number of segments).
+    last: usize,
+    /// `seen[p]` of the earlier rounds.
+    before: Vec<f64>,
+}
+
+impl PairRepair<'_, '_> {
+    /// The least margin at fraction `f` of segment `t`: the local inset
+    /// there plus the target and the step.
+    fn floor(&self, t: usize, f: f64) -> f64 {
+        let s = self.repair.settings;
+        (self.repair.inset)(self.p, t, f) + s.target + s.step
+    }
+
+    /// The largest local inset met in an earlier round where a segment at
+    /// most [`SLIDE_SEGMENTS`] from `t` overlapped.
+    fn seen_near(&self, t: usize) -> f64 {
+        let lo = t.saturating_sub(SLIDE_SEGMENTS);
+        let hi = (t + SLIDE_SEGMENTS + 1).min(self.before.len());
+        self.before
+            .get(lo..hi)
+            .map_or(0.0, |b| b.iter().copied().fold(0.0, f64::max))
+    }
+
+    /// A new sub-knot at fraction `f` of segment `t`: its margin the larger
+    /// of its floor and the insets met nearby in earlier rounds.
+    fn new_subknot(&self, t: usize, f: f64) -> SubKnot {
+        let s = self.repair.settings;
+        SubKnot {
             segment: t,
             s: f,
-            pair: p,
-            margin: floor(p, t, f).max(seen_near(t) + s.target + s.step),
-        };
-        // The pair's sub-knots between the knots of segment `t`.
-        let on_segment = |k: &SubKnot, t: usize| k.pair == p && k.segment == t && k.s != 0.0;
-        let has_subknots = |ks: &[SubKnot], t: usize| ks.iter().any(|k| on_segment(k, t));
-        // With outer sets, certified segments next to an uncertified one,
-        // where the pair comes within `NEIGHBOUR_DISTANCE`, get sub-knots
-        // too: the round after a repair tends to move the overlap there.
-        let uncertified = |t: usize| t < last && !v.certified[p][t];
-        if outer {
-            for t in 0..last {
-                let beside = (t > 0 && uncertified(t - 1)) || uncertified(t + 1);
-                if uncertified(t)
-                    || !beside
-                    || v.segment_min[p][t] > NEIGHBOUR_DISTANCE
-                    || has_subknots(subknots, t)
-                {
-                    continue;
-                }
-                subknots.extend(SPREAD.iter().map(|&f| new_subknot(t, f)));
-                added = true;
-            }
+            pair: self.p,
+            margin: self.floor(t, f).max(self.seen_near(t) + s.target + s.step),
         }
-        for t in 0..last {
-            if v.certified[p][t] {
-                continue;
-            }
-            let seg = v.segment_min[p][t];
-            let raise = (s.target - seg).max(0.0) + s.step;
-            let deepest = v.segment_argmin[p][t].clamp(0.05, 0.95);
-            let near_deepest = |f: f64| (f - deepest).abs() < 0.1;
-            if !has_subknots(subknots, t) {
-                // Sub-knots at the sampled minimum and spread over the
-                // segment, so that one round covers it.
-                subknots.push(new_subknot(t, deepest));
-                for &f in SPREAD.iter().filter(|&&f| !near_deepest(f)) {
-                    subknots.push(new_subknot(t, f));
-                }
-                added = true;
-            } else {
-                for k in subknots.iter_mut().filter(|k| on_segment(k, t)) {
-                    let grown = k.margin + raise + 0.5 * k.margin;
-                    k.margin = grown.max(floor(p, t, k.s));
-                }
-                // With outer sets, every fraction of the segment that no
-                // sub-knot covers (none within 0.1) gets one, its deepest
-                // point first:
-                // - raising margins elsewhere on the segment does not lift
-                //   the deepest point (measured on drone with neighbour
-                //   sub-knots: a segment whose one sub-knot was at 0.5
-                //   touched at 0.27 for five rounds);
-                // - a segment whose sub-knots do not spread over it (a
-                //   crossing sub-knot alone at its middle) gets the spread,
-                //   as a segment repaired for the first time does (measured
-                //   on a variant of freebody with a third box: with its one
-                //   sub-knot at 0.5 the segment stayed 8 mm deep for two
-                //   more rounds).
-                if outer {
-                    for f in std::iter::once(deepest).chain(SPREAD) {
-                        let near = |k: &SubKnot| on_segment(k, t) && (k.s - f).abs() < 0.1;
-                        if !subknots.iter().any(near) {
-                            subknots.push(new_subknot(t, f));
-                            added = true;
-                        }
-                    }
-                }
+    }
+
+    /// `k` is a sub-knot of this pair between the knots of segment `t`.
+    fn on_segment(&self, k: &SubKnot, t: usize) -> bool {
+        k.pair == self.p && k.segment == t && k.s != 0.0
+    }
+
+    /// Segment `t` has sub-knots of this pair.
+    fn has_subknots(&self, subknots: &[SubKnot], t: usize) -> bool {
+        subknots.iter().any(|k| self.on_segment(k, t))
+    }
+
+    /// Segment `t` exists and is not certified.
+    fn uncertified(&self, t: usize) -> bool {
+        t < self.last && !self.v.certified[self.p][t]
+    }
+
+    /// Inner sets: every interior knot whose clearance is below the target
+    /// gets its margin raised by the deficit, the step and half of itself,
+    /// and at least to its floor.
+    fn raise_knot_margins(&self, m: &mut [f64]) {
+        let s = self.repair.settings;
+        let clearance = &self.v.clearance[self.p];
+        for (t, (mt, &c)) in m
+            .iter_mut()
+            .zip(clearance)
+            .enumerate()
+            .take(self.last)
+            .skip(1)
+        {
+            if c < s.target {
+                let grown = *mt + s.target - c + s.step + 0.5 * *mt;
+                *mt = grown.max(self.floor(t, 0.0));
             }
         }
     }
-    // The active set: a pair left out at a knot gets its constraint there
-    // (a sub-knot at `s = 0`) once it comes closer than the distance; one
-    // that has it keeps the knot's margin.
-    if let Some((active, distance)) = active {
-        for (p, m) in margins.iter().enumerate() {
-            for t in 1..last {
-                if active[p][t] {
-                    continue;
+
+    /// Outer sets: certified segments next to an uncertified one, where the
+    /// pair comes within [`NEIGHBOUR_DISTANCE`], get sub-knots too (the
+    /// round after a repair tends to move the overlap there).
+    fn neighbour_subknots(&self, subknots: &mut Vec<SubKnot>) -> bool {
+        let mut added = false;
+        for t in 0..self.last {
+            let beside = (t > 0 && self.uncertified(t - 1)) || self.uncertified(t + 1);
+            if self.uncertified(t)
+                || !beside
+                || self.v.segment_min[self.p][t] > NEIGHBOUR_DISTANCE
+                || self.has_subknots(subknots, t)
+            {
+                continue;
+            }
+            subknots.extend(SPREAD.iter().map(|&f| self.new_subknot(t, f)));
+            added = true;
+        }
+        added
+    }
+
+    /// Every uncertified segment: sub-knots at its sampled minimum and
+    /// spread over it when it has none, else its sub-knots' margins grow
+    /// (and, with outer sets, the fractions no sub-knot covers get one).
+    fn repair_segments(&self, subknots: &mut Vec<SubKnot>) -> bool {
+        let s = self.repair.settings;
+        let mut added = false;
+        for t in 0..self.last {
+            if self.v.certified[self.p][t] {
+                continue;
+            }
+            let seg = self.v.segment_min[self.p][t];
+            let raise = (s.target - seg).max(0.0) + s.step;
+            let deepest = self.v.segment_argmin[self.p][t].clamp(0.05, 0.95);
+            let near_deepest = |f: f64| (f - deepest).abs() < 0.1;
+            if !self.has_subknots(subknots, t) {
+                // Sub-knots at the sampled minimum and spread over the
+                // segment, so that one round covers it.
+                subknots.push(self.new_subknot(t, deepest));
+                for &f in SPREAD.iter().filter(|&&f| !near_deepest(f)) {
+                    subknots.push(self.new_subknot(t, f));
                 }
-                let at_knot = |k: &&mut SubKnot| k.s == 0.0 && k.pair == p && k.segment == t;
-                match subknots.iter_mut().find(at_knot) {
-                    Some(k) => k.margin = m[t],
-                    None if v.clearance[p][t] < distance => {
-                        subknots.push(SubKnot {
-                            segment: t,
-                            s: 0.0,
-                            pair: p,
-                            margin: m[t],
-                        });
+                added = true;
+                continue;
+            }
+            for k in subknots.iter_mut().filter(|k| self.on_segment(k, t)) {
+                let grown = k.margin + raise + 0.5 * k.margin;
+                k.margin = grown.max(self.floor(t, k.s));
+            }
+            // With outer sets, every fraction of the segment that no
+            // sub-knot covers (none within 0.1) gets one, its deepest
+            // point first:
+            // - raising margins elsewhere on the segment does not lift
+            //   the deepest point (measured on drone with neighbour
+            //   sub-knots: a segment whose one sub-knot was at 0.5
+            //   touched at 0.27 for five rounds);
+            // - a segment whose sub-knots do not spread over it (a
+            //   crossing sub-knot alone at its middle) gets the spread,
+            //   as a segment repaired for the first time does (measured
+            //   on a variant of freebody with a third box: with its one
+            //   sub-knot at 0.5 the segment stayed 8 mm deep for two
+            //   more rounds).
+            if self.repair.outer {
+                for f in std::iter::once(deepest).chain(SPREAD) {
+                    let near = |k: &SubKnot| self.on_segment(k, t) && (k.s - f).abs() < 0.1;
+                    if !subknots.iter().any(near) {
+                        subknots.push(self.new_subknot(t, f));
                         added = true;
                     }
-                    None => {}
                 }
+            }
+        }
+        added
+    }
+}
+
+/// The active set: a pair left out at a knot gets its constraint there (a
+/// sub-knot at `s = 0`) once it comes closer than `distance`; one that has
+/// it keeps the knot's margin. True when a sub-knot was added.
+fn activate_knots(
+    margins: &[Vec<f64>],
+    subknots: &mut Vec<SubKnot>,
+    v: &Verification,
+    last: usize,
+    active: &[Vec<bool>],
+    distance: f64,
+) -> bool {
+    let mut added = false;
+    for (p, m) in margins.iter().enumerate() {
+        for t in 1..last {
+            if active[p][t] {
+                continue;
+            }
+            let at_knot = |k: &&mut SubKnot| k.s == 0.0 && k.pair == p && k.segment == t;
+            match subknots.iter_mut().find(at_knot) {
+                Some(k) => k.margin = m[t],
+                None if v.clearance[p][t] < distance => {
+                    subknots.push(SubKnot {
+                        segment: t,
+                        s: 0.0,
+                        pair: p,
+                        margin: m[t],
+                    });
+                    added = true;
+                }
+                None => {}
             }
         }
     }
@@ -285,17 +375,14 @@ mod tests {
         let mut margins = vec![vec![1e-3; 8]];
         let mut seen = vec![vec![0.0; 8]];
         let inset = |_: usize, _: usize, _: f64| 0.0;
-        let s = SafeSettings::default();
-        repair(
-            &mut margins,
-            subknots,
-            &v,
-            &s,
+        let settings = SafeSettings::default();
+        let repair = Repair {
+            settings: &settings,
             outer,
-            &inset,
-            &mut seen,
-            None,
-        )
+            inset: &inset,
+            active: None,
+        };
+        repair.apply(&mut margins, subknots, &mut seen, &v)
     }
 
     fn fractions(subknots: &[SubKnot], segment: usize) -> Vec<f64> {
