@@ -624,16 +624,7 @@ impl Ctx<'_> {
             prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
             MarginBinding::Rows(rows)
         };
-        let phi0 = initialize_mott(
-            self.scene,
-            self.bodies,
-            &at.pairs,
-            &at.names,
-            form,
-            q_guess,
-            &z,
-            prog,
-        )?;
+        let phi0 = self.initialize_mott(prog, &at, form, q_guess, &z)?;
         initialize_slacks(prog, &at.slacks, &phi0, margins)?;
         Ok(KnotConstraint {
             knot: at.knot,
@@ -644,6 +635,36 @@ impl Ctx<'_> {
             slacks: at.slacks,
             slack_bounds: at.slack_bounds,
         })
+    }
+
+    /// The static MOTT query of every pair of the site at configuration
+    /// `q`, as the initial guess of its unknowns `z`; returns the offsets
+    /// `phi`.
+    fn initialize_mott(
+        &self,
+        prog: &mut MathematicalProgram,
+        at: &SiteParts,
+        form: MottForm,
+        q: &[f64],
+        z: &[Variables],
+    ) -> Result<Vec<f64>, TrajoptError> {
+        let (scene, bodies) = (self.scene, self.bodies);
+        let poses = scene.body_poses(q)?;
+        let solver = MottSolver::default();
+        let mut phi = Vec::with_capacity(z.len());
+        for (p, &(a, b)) in at.pairs.iter().enumerate() {
+            let s = crate::bodies::mott_query(
+                &solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None,
+            )
+            .map_err(|e| TrajoptError::Evaluation {
+                context: format!("initial MOTT query of `{}`", at.names[p]),
+                message: e.to_string(),
+            })?;
+            let v = s.unknowns.to_vector();
+            prog.set_initial_guess(&z[p], &v.as_slice()[..form.unknowns()])?;
+            phi.push(s.phi);
+        }
+        Ok(phi)
     }
 
     /// The site's offsets as one constraint `offset (+ slack) >= margin`,
@@ -852,34 +873,4 @@ fn initialize_slacks(
         .collect();
     prog.set_initial_guess(slacks, &s)?;
     Ok(())
-}
-
-/// The static MOTT query at configuration `q` for every pair, as the
-/// initial guess of that knot's unknowns; returns the offsets `phi`.
-#[allow(clippy::too_many_arguments)]
-fn initialize_mott(
-    scene: &Scene,
-    bodies: &[CollisionBody],
-    pairs: &[(usize, usize)],
-    names: &[String],
-    form: MottForm,
-    q: &[f64],
-    z: &[Variables],
-    prog: &mut MathematicalProgram,
-) -> Result<Vec<f64>, TrajoptError> {
-    let poses = scene.body_poses(q)?;
-    let solver = MottSolver::default();
-    let mut phi = Vec::with_capacity(z.len());
-    for (p, &(a, b)) in pairs.iter().enumerate() {
-        let s =
-            crate::bodies::mott_query(&solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None)
-                .map_err(|e| TrajoptError::Evaluation {
-                    context: format!("initial MOTT query of `{}`", names[p]),
-                    message: e.to_string(),
-                })?;
-        let v = s.unknowns.to_vector();
-        prog.set_initial_guess(&z[p], &v.as_slice()[..form.unknowns()])?;
-        phi.push(s.phi);
-    }
-    Ok(phi)
 }

@@ -156,11 +156,11 @@ type Start = (TrajectoryProgram, Option<(WarmStart, f64)>);
 
 /// What every program of an attempt shares: the scene, its kinematic
 /// model, the smoothed bodies, the method's options and the active set.
-struct Builder<'a> {
-    scene: &'a Scene,
+pub(super) struct Builder<'a> {
+    pub(super) scene: &'a Scene,
     model: &'a Arc<Model>,
-    bodies: &'a SceneBodies,
-    options: &'a SolveOptions,
+    pub(super) bodies: &'a SceneBodies,
+    pub(super) options: &'a SolveOptions,
     active: Option<&'a [Vec<bool>]>,
 }
 
@@ -475,16 +475,7 @@ pub(super) fn attempt(
             Next::Remargin => remargined(tp, &margins, &subknots, &last.result, &x)?,
         };
     };
-    outcome(
-        scene,
-        options,
-        outer,
-        active_distance,
-        &bodies,
-        returned,
-        &end,
-        tally,
-    )
+    outcome(&builder, outer, active_distance, returned, &end, tally)
 }
 
 /// The multipliers of `result` as a warm start of `prog`, a program that

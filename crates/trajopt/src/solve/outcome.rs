@@ -8,7 +8,8 @@
 //! own condition `phi >= m[p][t]` with every elastic slack at zero (up to
 //! [`SLACK_TOLERANCE`]).
 
-use super::{SolveOptions, SolveOutcome, Tally};
+use super::attempt::Builder;
+use super::{SolveOutcome, Tally};
 use crate::bodies::CollisionBody;
 use crate::error::TrajoptError;
 use crate::problem::{SubKnot, TrajectoryProgram};
@@ -213,24 +214,24 @@ pub(super) enum RoundsEnd {
     Stalled,
 }
 
-/// The outcome of an attempt that returns `round` (the last round that
-/// solved, or the failed first one) and ended as `end` says; `tally`
-/// holds the counts of the attempt and of those before it.
+/// The outcome of an attempt (its scene, bodies and options in `builder`,
+/// on `outer` sets, with the active set's distance) that returns `round`
+/// (the last round that solved, or the failed first one) and ended as
+/// `end` says; `tally` holds the counts of the attempt and of those
+/// before it.
 ///
 /// Success in safe mode is the exact verification's certificate; without
 /// it, the program's own condition `phi >= margin` with no elastic slack
 /// left.
-#[allow(clippy::too_many_arguments)] // what the report says, each used
 pub(super) fn outcome(
-    scene: &Scene,
-    options: &SolveOptions,
+    builder: &Builder,
     outer: bool,
     active_distance: Option<f64>,
-    bodies: &[CollisionBody],
     round: VerifiedRound,
     end: &RoundsEnd,
     tally: Tally,
 ) -> Result<SolveOutcome, TrajoptError> {
+    let (scene, options, bodies) = (builder.scene, builder.options, &builder.bodies[..]);
     let VerifiedRound {
         result,
         verification,
