@@ -173,138 +173,149 @@ impl UrdfLoader {
         for link in &robot.links {
             let mut collisions = Vec::new();
             for c in &link.collision {
-                let origin = pose_to_transform(&c.origin);
-                let bad = |reason: String| KinematicsError::BadShape {
-                    source_name: src.to_owned(),
-                    link: link.name.clone(),
-                    reason,
-                };
-                let positive = |v: f64| v.is_finite() && v > 0.0;
-                let shape = match &c.geometry {
-                    urdf_rs::Geometry::Box { size } => {
-                        if !size.iter().all(|&v| positive(v)) {
-                            return Err(bad(format!("box size {:?} must be positive", size.0)));
-                        }
-                        Shape::Box {
-                            half_extents: Vector3::new(size[0], size[1], size[2]) * 0.5,
-                        }
-                    }
-                    urdf_rs::Geometry::Sphere { radius } => {
-                        if !positive(*radius) {
-                            return Err(bad(format!("sphere radius {radius} must be positive")));
-                        }
-                        Shape::Sphere { radius: *radius }
-                    }
-                    urdf_rs::Geometry::Cylinder { radius, length } => {
-                        if !positive(*radius) || !positive(*length) {
-                            return Err(bad(format!(
-                                "cylinder radius {radius} and length {length} must be positive"
-                            )));
-                        }
-                        Shape::Cylinder {
-                            radius: *radius,
-                            length: *length,
-                        }
-                    }
-                    urdf_rs::Geometry::Capsule { radius, length } => {
-                        if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
-                            return Err(bad(format!(
-                                "capsule radius {radius} and length {length} must be positive"
-                            )));
-                        }
-                        Shape::Capsule {
-                            radius: *radius,
-                            length: *length,
-                        }
-                    }
-                    urdf_rs::Geometry::Mesh { filename, scale } => {
-                        if !self.load_meshes {
-                            continue;
-                        }
-                        let path = self.resolve_mesh(filename, base_dir).map_err(|tried| {
-                            KinematicsError::MissingMesh {
-                                source_name: src.to_owned(),
-                                link: link.name.clone(),
-                                uri: filename.clone(),
-                                tried,
-                            }
-                        })?;
-                        let scale = scale.map(|s| s.0).unwrap_or([1.0; 3]);
-                        let vertices = read_mesh_vertices(&path, scale).map_err(|message| {
-                            KinematicsError::BadMesh {
-                                source_name: src.to_owned(),
-                                link: link.name.clone(),
-                                path: path.clone(),
-                                message,
-                            }
-                        })?;
-                        Shape::ConvexMesh { vertices, path }
-                    }
-                };
-                collisions.push(Collision {
-                    name: c.name.clone(),
-                    origin,
-                    shape,
-                });
+                if let Some(shape) = self.collision_shape(&link.name, &c.geometry, base_dir, src)? {
+                    collisions.push(Collision {
+                        name: c.name.clone(),
+                        origin: pose_to_transform(&c.origin),
+                        shape,
+                    });
+                }
             }
             b.add_link_with(&link.name, collisions);
         }
         for j in &robot.joints {
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Revolute => JointKind::Revolute,
-                urdf_rs::JointType::Continuous => JointKind::Continuous,
-                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-                urdf_rs::JointType::Fixed => JointKind::Fixed,
-                ref other => {
-                    let kind = match other {
-                        urdf_rs::JointType::Floating => "floating",
-                        urdf_rs::JointType::Planar => "planar",
-                        _ => "spherical",
-                    };
-                    return Err(KinematicsError::UnsupportedJoint {
-                        source_name: src.to_owned(),
-                        joint: j.name.clone(),
-                        kind: kind.to_owned(),
-                    });
-                }
-            };
-            let l = &j.limit;
-            let velocity = if l.velocity > 0.0 {
-                l.velocity
-            } else {
-                f64::INFINITY
-            };
-            let effort = if l.effort > 0.0 {
-                l.effort
-            } else {
-                f64::INFINITY
-            };
-            let actuation = match &j.mimic {
-                Some(m) => Actuation::Mimic {
-                    joint: m.joint.clone(),
-                    multiplier: m.multiplier.unwrap_or(1.0),
-                    offset: m.offset.unwrap_or(0.0),
-                },
-                None => Actuation::Own,
-            };
-            b.add_joint(JointSpec {
-                name: j.name.clone(),
-                kind,
-                parent: j.parent.link.clone(),
-                child: j.child.link.clone(),
-                origin: pose_to_transform(&j.origin),
-                axis: Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]),
-                limits: Limits {
-                    lower: l.lower,
-                    upper: l.upper,
-                    velocity,
-                    effort,
-                },
-                actuation,
-            });
+            b.add_joint(joint_spec(j, src)?);
         }
         b.build_single_root()
     }
+
+    /// The shape of a collision element of link `link`, its sizes checked;
+    /// `None` for a mesh when meshes are not loaded.
+    fn collision_shape(
+        &self,
+        link: &str,
+        geometry: &urdf_rs::Geometry,
+        base_dir: Option<&Path>,
+        src: &str,
+    ) -> Result<Option<Shape>> {
+        let bad = |reason: String| KinematicsError::BadShape {
+            source_name: src.to_owned(),
+            link: link.to_owned(),
+            reason,
+        };
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let shape = match geometry {
+            urdf_rs::Geometry::Box { size } => {
+                if !size.iter().all(|&v| positive(v)) {
+                    return Err(bad(format!("box size {:?} must be positive", size.0)));
+                }
+                Shape::Box {
+                    half_extents: Vector3::new(size[0], size[1], size[2]) * 0.5,
+                }
+            }
+            urdf_rs::Geometry::Sphere { radius } => {
+                if !positive(*radius) {
+                    return Err(bad(format!("sphere radius {radius} must be positive")));
+                }
+                Shape::Sphere { radius: *radius }
+            }
+            urdf_rs::Geometry::Cylinder { radius, length } => {
+                if !positive(*radius) || !positive(*length) {
+                    return Err(bad(format!(
+                        "cylinder radius {radius} and length {length} must be positive"
+                    )));
+                }
+                Shape::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                }
+            }
+            urdf_rs::Geometry::Capsule { radius, length } => {
+                if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
+                    return Err(bad(format!(
+                        "capsule radius {radius} and length {length} must be positive"
+                    )));
+                }
+                Shape::Capsule {
+                    radius: *radius,
+                    length: *length,
+                }
+            }
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                if !self.load_meshes {
+                    return Ok(None);
+                }
+                let path = self.resolve_mesh(filename, base_dir).map_err(|tried| {
+                    KinematicsError::MissingMesh {
+                        source_name: src.to_owned(),
+                        link: link.to_owned(),
+                        uri: filename.clone(),
+                        tried,
+                    }
+                })?;
+                let scale = scale.map(|s| s.0).unwrap_or([1.0; 3]);
+                let vertices = read_mesh_vertices(&path, scale).map_err(|message| {
+                    KinematicsError::BadMesh {
+                        source_name: src.to_owned(),
+                        link: link.to_owned(),
+                        path: path.clone(),
+                        message,
+                    }
+                })?;
+                Shape::ConvexMesh { vertices, path }
+            }
+        };
+        Ok(Some(shape))
+    }
+}
+
+/// The builder's description of URDF joint `j`: its kind (floating,
+/// planar and spherical joints are not supported), limits (a velocity or
+/// effort of 0, URDF's default, means none) and mimic relation.
+fn joint_spec(j: &urdf_rs::Joint, src: &str) -> Result<JointSpec> {
+    let kind = match j.joint_type {
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        ref other => {
+            let kind = match other {
+                urdf_rs::JointType::Floating => "floating",
+                urdf_rs::JointType::Planar => "planar",
+                _ => "spherical",
+            };
+            return Err(KinematicsError::UnsupportedJoint {
+                source_name: src.to_owned(),
+                joint: j.name.clone(),
+                kind: kind.to_owned(),
+            });
+        }
+    };
+    let l = &j.limit;
+    let unlimited_if_zero = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+    let actuation = match &j.mimic {
+        Some(m) => Actuation::Mimic {
+            joint: m.joint.clone(),
+            multiplier: m.multiplier.unwrap_or(1.0),
+            offset: m.offset.unwrap_or(0.0),
+        },
+        None => Actuation::Own,
+    };
+    Ok(JointSpec {
+        name: j.name.clone(),
+        kind,
+        parent: j.parent.link.clone(),
+        child: j.child.link.clone(),
+        origin: pose_to_transform(&j.origin),
+        axis: Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]),
+        limits: Limits {
+            lower: l.lower,
+            upper: l.upper,
+            velocity: unlimited_if_zero(l.velocity),
+            effort: unlimited_if_zero(l.effort),
+        },
+        actuation,
+    })
 }
 
 fn pose_to_transform(p: &urdf_rs::Pose) -> Transform {
