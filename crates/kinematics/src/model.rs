@@ -969,7 +969,8 @@ fn moving_chains(links: &[Link], joints: &[Joint]) -> (Vec<usize>, Vec<JointId>)
         chain_start.push(start);
         if let Some(ji) = link.parent_joint {
             // The parent comes before this link, so its chain ends where the
-            // next link's starts (this one's `start` if it is the last).
+            // link after it starts (this link's `start` when the parent is
+            // the link just before).
             let p = joints[ji].parent;
             chain_joints.extend_from_within(chain_start[p]..chain_start[p + 1]);
             if joints[ji].kind.is_moving() {
