@@ -96,7 +96,7 @@ pub use result::{
 pub use solvers::interior_point::{InteriorPointSettings, InteriorPointSolver, WarmStart};
 pub use solvers::ipopt::{HessianApproximation, IpoptSettings, IpoptSolver, MuStrategy};
 pub use solvers::nlopt::{LocalAlgorithm, NloptAlgorithm, NloptSettings, NloptSolver};
-pub use solvers::{OptionValue, Solver, SolverId, SolverOptions};
+pub use solvers::{OptionValue, Solver, SolverId, SolverOptions, choose_best_solver, solve};
 pub use sparse::SparseMatrix;
 pub use variables::{MatrixVariables, ProgramId, Variable, Variables};
 

@@ -628,6 +628,24 @@ impl MathematicalProgram {
 
     // ----- evaluation --------------------------------------------------------
 
+    /// The name of the first binding (the costs first) whose evaluator
+    /// has no second derivatives ([`Evaluator::hessian_sparsity`] is
+    /// `None`), if any.
+    pub(crate) fn first_without_hessian(&self) -> Option<&str> {
+        let costs = self.costs.iter().filter_map(|c| match &c.term {
+            CostTerm::Generic(f) => Some((f, c.name.as_str())),
+            _ => None,
+        });
+        let constraints = self.constraints.iter().filter_map(|c| match &c.term {
+            ConstraintTerm::Generic(f) => Some((f, c.name.as_str())),
+            _ => None,
+        });
+        costs
+            .chain(constraints)
+            .find(|(f, _)| f.hessian_sparsity().is_none())
+            .map(|(_, name)| name)
+    }
+
     /// Evaluates a binding at a full decision vector `x` (for a cost: its
     /// value; for a constraint: its rows).
     pub fn evaluate_binding(&self, binding: &Binding, x: &[f64]) -> Result<Vec<f64>, EvalError> {

@@ -9,7 +9,8 @@
 //! A backend reads the program through [`crate::assembly::Assembly`] (the
 //! sparse global Jacobian and Hessian built from the bindings) and knows
 //! nothing else of it; each backend's unsafe code lives in its `ffi`
-//! module.
+//! module. [`solve`] picks a backend for a program, as Drake's
+//! `Solve(prog)` does ([`choose_best_solver`]).
 
 mod finish;
 pub mod interior_point;
@@ -126,6 +127,74 @@ impl SolverOptions {
             SolverId::Nlopt => &self.nlopt,
             SolverId::InteriorPoint => &self.interior_point,
         }
+    }
+}
+
+/// The backend [`solve`] uses for `prog`, as Drake's `ChooseBestSolver`:
+/// the interior-point backend when every binding has second derivatives
+/// (it needs them; on the trajectory scenes it takes fewer iterations
+/// than Ipopt on the same program, freebody 32 against 101), else Ipopt,
+/// which then uses its limited-memory Hessian. NLopt is never chosen: its
+/// algorithms are first-order.
+///
+/// ```
+/// use mott_program::{
+///     EvalError, Evaluator, MathematicalProgram, SolverId, SparseMatrix, choose_best_solver,
+/// };
+/// let mut prog = MathematicalProgram::new();
+/// let x = prog.new_continuous_variables(2, "x");
+/// let q = SparseMatrix::from_triplets(2, 2, &[(0, 0, 2.0), (1, 1, 2.0)]).unwrap();
+/// prog.add_quadratic_cost(&q, &[0.0, 0.0], 0.0, &x).unwrap();
+/// assert_eq!(choose_best_solver(&prog), SolverId::InteriorPoint);
+///
+/// // `sin(x0) <= 0.5` with first derivatives only
+/// struct Sine;
+/// impl Evaluator for Sine {
+///     fn num_inputs(&self) -> usize { 1 }
+///     fn num_outputs(&self) -> usize { 1 }
+///     fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+///         y[0] = x[0].sin();
+///         Ok(())
+///     }
+///     fn jacobian(&self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+///         v[0] = x[0].cos();
+///         Ok(())
+///     }
+/// }
+/// prog.add_constraint(Sine, f64::NEG_INFINITY, 0.5, &x.head(1)).unwrap();
+/// assert_eq!(choose_best_solver(&prog), SolverId::Ipopt);
+/// ```
+pub fn choose_best_solver(prog: &MathematicalProgram) -> SolverId {
+    match prog.first_without_hessian() {
+        None => SolverId::InteriorPoint,
+        Some(_) => SolverId::Ipopt,
+    }
+}
+
+/// Solves `prog` with the backend [`choose_best_solver`] picks, at its
+/// default settings (the program's own solver options for that backend,
+/// [`MathematicalProgram::set_solver_option`], apply), as Drake's
+/// `Solve(prog)`.
+///
+/// ```
+/// use mott_program::{MathematicalProgram, SparseMatrix, solve};
+/// // minimize (x0 - 1)^2 + (x1 - 2)^2  subject to  x0 + x1 = 1
+/// let mut prog = MathematicalProgram::new();
+/// let x = prog.new_continuous_variables(2, "x");
+/// let q = SparseMatrix::from_triplets(2, 2, &[(0, 0, 2.0), (1, 1, 2.0)]).unwrap();
+/// prog.add_quadratic_cost(&q, &[-2.0, -4.0], 5.0, &x).unwrap();
+/// let a = SparseMatrix::from_triplets(1, 2, &[(0, 0, 1.0), (0, 1, 1.0)]).unwrap();
+/// prog.add_linear_equality_constraint(&a, &[1.0], &x).unwrap();
+/// let result = solve(&prog).unwrap();
+/// assert!(result.is_success());
+/// let xs = result.get_solution(&x);
+/// assert!((xs[0] - 0.0).abs() < 1e-6 && (xs[1] - 1.0).abs() < 1e-6);
+/// ```
+pub fn solve(prog: &MathematicalProgram) -> Result<MathematicalProgramResult, SolveError> {
+    match choose_best_solver(prog) {
+        SolverId::InteriorPoint => interior_point::InteriorPointSolver::new().solve(prog),
+        // never NLopt
+        SolverId::Ipopt | SolverId::Nlopt => ipopt::IpoptSolver::new().solve(prog),
     }
 }
 
