@@ -132,10 +132,12 @@ impl SolverOptions {
 
 /// The backend [`solve`] uses for `prog`, as Drake's `ChooseBestSolver`:
 /// the interior-point backend when every binding has second derivatives
-/// (it needs them; on the trajectory scenes it takes fewer iterations
-/// than Ipopt on the same program, freebody 32 against 101), else Ipopt,
-/// which then uses its limited-memory Hessian. NLopt is never chosen: its
-/// algorithms are first-order.
+/// (it needs them; Ipopt's algorithm, so about Ipopt's iterations, 131
+/// against 121 over the conformance suite, each 13-15x faster on a
+/// unicycle trajectory and 25-300x on small problems, measured in
+/// `docs/benchmarks.md`, "Interior-point backend"; and no global lock),
+/// else Ipopt, which then uses its limited-memory Hessian. NLopt is never
+/// chosen: its algorithms are first-order.
 ///
 /// ```
 /// use mott_program::{
