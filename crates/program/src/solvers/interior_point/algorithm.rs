@@ -1548,8 +1548,53 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// be acceptable to the filter. A stationary point of the violation
     /// that is not feasible is reported as infeasible.
     fn restoration(&mut self) -> Result<(), Status> {
-        let n = self.n;
-        let nw = n + self.m;
+        let theta_start = self.start_restoration();
+        let tol_r = self.set.tol.max(1e-10);
+        loop {
+            if self.iter >= self.set.max_iter {
+                return Err(Status::IterationLimit);
+            }
+            if self.out_of_time() {
+                return Err(Status::TimeLimit);
+            }
+            let (du, mut du_prox, co) = self.restoration_optimality();
+            let cmax = max_abs(&self.c);
+            if du <= tol_r * cmax.max(1.0) && co <= tol_r {
+                if self.unscaled_violation(&self.c) > self.set.constr_viol_tol {
+                    return Err(Status::Infeasible);
+                }
+                // Feasible, but not acceptable to the filter: start over.
+                self.filter.clear();
+                break;
+            }
+            if du_prox <= 0.1 * du {
+                // Held back by the proximal term only: move its anchor.
+                self.wr.copy_from_slice(&self.w);
+                du_prox = du;
+            }
+            self.update_restoration_barrier(du_prox);
+            let tau_r = TAU_MIN.max(1.0 - self.mu_resto);
+            self.restoration_direction()?;
+            let (alpha, alpha_d) = self.restoration_line_search(tau_r)?;
+            self.accept_restoration_step(alpha, alpha_d)?;
+            let theta = self.theta(&self.c);
+            let phi = self.barrier(&self.w, self.f, self.mu);
+            if theta <= KAPPA_RESTO * theta_start
+                && !self.in_filter(theta, phi)
+                && theta <= self.theta_max
+            {
+                break;
+            }
+        }
+        self.leave_restoration()
+    }
+
+    /// Enters the restoration phase at the current point: adds it to the
+    /// filter, sets the phase's barrier parameter, proximal weight and
+    /// anchor, and its bound multipliers `mu_R / s`; returns the violation
+    /// `theta` there.
+    fn start_restoration(&mut self) -> f64 {
+        let nw = self.n + self.m;
         let theta_start = self.theta(&self.c);
         let phi_start = self.barrier(&self.w, self.f, self.mu);
         self.filter.push((
@@ -1572,158 +1617,163 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 0.0
             };
         }
-        let tol_r = self.set.tol.max(1e-10);
-        loop {
-            if self.iter >= self.set.max_iter {
-                return Err(Status::IterationLimit);
+        theta_start
+    }
+
+    /// The optimality errors of the restoration problem at the current
+    /// point: the dual infeasibility of `1/2 |c|^2` alone, the same with the
+    /// proximal term, and the complementarity (largest `s z`).
+    fn restoration_optimality(&mut self) -> (f64, f64, f64) {
+        let n = self.n;
+        // Stationarity of 1/2 |c|^2 (bg = its gradient).
+        self.compute_jty(true);
+        let mut du: f64 = 0.0;
+        let mut du_prox: f64 = 0.0;
+        let mut co: f64 = 0.0;
+        for i in 0..n + self.m {
+            if self.fixed[i] {
+                continue;
             }
-            if self.out_of_time() {
-                return Err(Status::TimeLimit);
+            let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
+            let r = gi - self.zlr[i] + self.zur[i];
+            du = du.max(r.abs());
+            let prox = self.zeta_r * self.dr[i] * self.dr[i] * (self.w[i] - self.wr[i]);
+            du_prox = du_prox.max((r + prox).abs());
+            if self.hl[i] {
+                co = co.max(self.sl(&self.w, i) * self.zlr[i]);
             }
-            // Stationarity of 1/2 |c|^2 (bg = its gradient).
-            self.compute_jty(true);
-            // du: of 1/2 |c|^2 alone; du_prox: with the proximal term.
-            let mut du: f64 = 0.0;
-            let mut du_prox: f64 = 0.0;
-            let mut co: f64 = 0.0;
-            for i in 0..nw {
-                if self.fixed[i] {
-                    continue;
-                }
-                let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
-                let r = gi - self.zlr[i] + self.zur[i];
-                du = du.max(r.abs());
-                let prox = self.zeta_r * self.dr[i] * self.dr[i] * (self.w[i] - self.wr[i]);
-                du_prox = du_prox.max((r + prox).abs());
-                if self.hl[i] {
-                    co = co.max(self.sl(&self.w, i) * self.zlr[i]);
-                }
-                if self.hu[i] {
-                    co = co.max(self.su(&self.w, i) * self.zur[i]);
-                }
-            }
-            let cmax = max_abs(&self.c);
-            if du <= tol_r * cmax.max(1.0) && co <= tol_r {
-                if self.unscaled_violation(&self.c) > self.set.constr_viol_tol {
-                    return Err(Status::Infeasible);
-                }
-                // Feasible, but not acceptable to the filter: start over.
-                self.filter.clear();
-                break;
-            }
-            if du_prox <= 0.1 * du {
-                // Held back by the proximal term only: move its anchor.
-                self.wr.copy_from_slice(&self.w);
-                du_prox = du;
-            }
-            // Barrier update of the restoration problem.
-            loop {
-                let mut e: f64 = du_prox;
-                for i in 0..nw {
-                    if self.hl[i] {
-                        e = e.max((self.sl(&self.w, i) * self.zlr[i] - self.mu_resto).abs());
-                    }
-                    if self.hu[i] {
-                        e = e.max((self.su(&self.w, i) * self.zur[i] - self.mu_resto).abs());
-                    }
-                }
-                if e > KAPPA_EPS * self.mu_resto || self.mu_resto <= MU_MIN {
-                    break;
-                }
-                self.mu_resto =
-                    MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
-            }
-            let tau_r = TAU_MIN.max(1.0 - self.mu_resto);
-            // Hessian of sum_k c_k^2 / 2 without J^T J: sum c_k H_k.
-            let c_copy = std::mem::take(&mut self.c);
-            let ok = self.nlp.hess(&self.w[..n], 0.0, &c_copy, &mut self.hess);
-            self.c = c_copy;
-            if !ok {
-                return Err(self.stop_for_failure());
-            }
-            self.compute_sigma(Some(()));
-            if self.factorize_with_correction(true).is_err() {
-                return Err(Status::RestorationFailed);
-            }
-            let mut solved = false;
-            for _ in 0..8 {
-                if self.solve_step(self.mu_resto, false, true) {
-                    solved = true;
-                    break;
-                }
-                if self.delta_c == 0.0 {
-                    self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
-                } else if self.increase_delta_w().is_err() {
-                    break;
-                }
-                self.assemble(true);
-                self.kkt.factorize();
-            }
-            if !solved {
-                return Err(Status::RestorationFailed);
-            }
-            // Merit: 1/2 |c|^2 + proximal term + barrier; its slope.
-            self.barrier_gradient(self.mu_resto, false);
-            self.add_prox_gradient();
-            self.compute_jty(true);
-            let mut dpsi = 0.0;
-            for i in 0..nw {
-                if self.fixed[i] {
-                    continue;
-                }
-                let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
-                dpsi += (gi + self.bg[i]) * self.dw[i];
-            }
-            let psi0 = self.resto_merit(&self.c, &self.w);
-            let alpha_d = self.max_dual_step_of(tau_r, &self.zlr, &self.zur);
-            let mut alpha = self.max_primal_step(tau_r);
-            loop {
-                if alpha < 1e-14 {
-                    return Err(Status::RestorationFailed);
-                }
-                self.set_trial(alpha);
-                if self.evaluate_trial() {
-                    let psi = self.resto_merit(&self.ct, &self.wt);
-                    if psi - psi0 <= 1e-4 * alpha * dpsi + 10.0 * f64::EPSILON * psi0.abs() {
-                        break;
-                    }
-                } else if self.nlp.fatal.is_some() {
-                    return Err(Status::Panicked);
-                }
-                alpha *= 0.5;
-            }
-            self.w.copy_from_slice(&self.wt);
-            self.g.copy_from_slice(&self.gt);
-            self.update_c();
-            self.f = self.ft;
-            for i in 0..nw {
-                self.zlr[i] += alpha_d * self.dzl[i];
-                self.zur[i] += alpha_d * self.dzu[i];
-            }
-            self.safeguard_z(true);
-            self.last_alpha = alpha;
-            if !self.nlp.jac(&self.w[..n], &mut self.jac) {
-                return Err(self.stop_for_failure());
-            }
-            self.iter += 1;
-            self.last_dual_inf = f64::NAN;
-            if !self.report(true) {
-                return Err(if self.nlp.fatal.is_some() {
-                    Status::Panicked
-                } else {
-                    Status::UserStop
-                });
-            }
-            let theta = self.theta(&self.c);
-            let phi = self.barrier(&self.w, self.f, self.mu);
-            if theta <= KAPPA_RESTO * theta_start
-                && !self.in_filter(theta, phi)
-                && theta <= self.theta_max
-            {
-                break;
+            if self.hu[i] {
+                co = co.max(self.su(&self.w, i) * self.zur[i]);
             }
         }
-        // Back to the main problem: multipliers for the new point.
+        (du, du_prox, co)
+    }
+
+    /// The monotone barrier update of the restoration problem, with the
+    /// dual infeasibility `du_prox`: while its barrier problem is solved to
+    /// `KAPPA_EPS mu_R`, lower `mu_R` (Ipopt's rule, down to `MU_MIN`).
+    fn update_restoration_barrier(&mut self, du_prox: f64) {
+        loop {
+            let mut e: f64 = du_prox;
+            for i in 0..self.n + self.m {
+                if self.hl[i] {
+                    e = e.max((self.sl(&self.w, i) * self.zlr[i] - self.mu_resto).abs());
+                }
+                if self.hu[i] {
+                    e = e.max((self.su(&self.w, i) * self.zur[i] - self.mu_resto).abs());
+                }
+            }
+            if e > KAPPA_EPS * self.mu_resto || self.mu_resto <= MU_MIN {
+                break;
+            }
+            self.mu_resto =
+                MU_MIN.max((KAPPA_MU * self.mu_resto).min(self.mu_resto.powf(THETA_MU)));
+        }
+    }
+
+    /// The restoration step `dw`, `dz`: the KKT system of the restoration
+    /// problem (the Hessian `sum_k c_k H_k` of `|c|^2 / 2` without `J^T
+    /// J`, which the KKT's constraint rows carry), factorized with inertia
+    /// correction.
+    fn restoration_direction(&mut self) -> Result<(), Status> {
+        let n = self.n;
+        let c_copy = std::mem::take(&mut self.c);
+        let ok = self.nlp.hess(&self.w[..n], 0.0, &c_copy, &mut self.hess);
+        self.c = c_copy;
+        if !ok {
+            return Err(self.stop_for_failure());
+        }
+        self.compute_sigma(Some(()));
+        if self.factorize_with_correction(true).is_err() {
+            return Err(Status::RestorationFailed);
+        }
+        for _ in 0..8 {
+            if self.solve_step(self.mu_resto, false, true) {
+                return Ok(());
+            }
+            if self.delta_c == 0.0 {
+                self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
+            } else if self.increase_delta_w().is_err() {
+                break;
+            }
+            self.assemble(true);
+            self.kkt.factorize();
+        }
+        Err(Status::RestorationFailed)
+    }
+
+    /// Backtracking (Armijo) on the merit `1/2 |c|^2` + proximal term +
+    /// barrier from the fraction to the boundary `tau_r`; the trial point
+    /// is left in `wt`. Returns the primal and the dual step lengths.
+    fn restoration_line_search(&mut self, tau_r: f64) -> Result<(f64, f64), Status> {
+        let n = self.n;
+        // The merit's slope along the step.
+        self.barrier_gradient(self.mu_resto, false);
+        self.add_prox_gradient();
+        self.compute_jty(true);
+        let mut dpsi = 0.0;
+        for i in 0..n + self.m {
+            if self.fixed[i] {
+                continue;
+            }
+            let gi = if i < n { self.jty[i] } else { -self.c[i - n] };
+            dpsi += (gi + self.bg[i]) * self.dw[i];
+        }
+        let psi0 = self.resto_merit(&self.c, &self.w);
+        let alpha_d = self.max_dual_step_of(tau_r, &self.zlr, &self.zur);
+        let mut alpha = self.max_primal_step(tau_r);
+        loop {
+            if alpha < 1e-14 {
+                return Err(Status::RestorationFailed);
+            }
+            self.set_trial(alpha);
+            if self.evaluate_trial() {
+                let psi = self.resto_merit(&self.ct, &self.wt);
+                if psi - psi0 <= 1e-4 * alpha * dpsi + 10.0 * f64::EPSILON * psi0.abs() {
+                    return Ok((alpha, alpha_d));
+                }
+            } else if self.nlp.fatal.is_some() {
+                return Err(Status::Panicked);
+            }
+            alpha *= 0.5;
+        }
+    }
+
+    /// Moves to the trial point (primal step `alpha`, the restoration's
+    /// bound multipliers by `alpha_d`), evaluates the Jacobian there and
+    /// reports the iteration.
+    fn accept_restoration_step(&mut self, alpha: f64, alpha_d: f64) -> Result<(), Status> {
+        let n = self.n;
+        self.w.copy_from_slice(&self.wt);
+        self.g.copy_from_slice(&self.gt);
+        self.update_c();
+        self.f = self.ft;
+        for i in 0..n + self.m {
+            self.zlr[i] += alpha_d * self.dzl[i];
+            self.zur[i] += alpha_d * self.dzu[i];
+        }
+        self.safeguard_z(true);
+        self.last_alpha = alpha;
+        if !self.nlp.jac(&self.w[..n], &mut self.jac) {
+            return Err(self.stop_for_failure());
+        }
+        self.iter += 1;
+        self.last_dual_inf = f64::NAN;
+        if !self.report(true) {
+            return Err(if self.nlp.fatal.is_some() {
+                Status::Panicked
+            } else {
+                Status::UserStop
+            });
+        }
+        Ok(())
+    }
+
+    /// Back to the main problem at the restoration's point: its bound
+    /// multipliers (reset to 1 when they are too large), the gradient and
+    /// least-squares constraint multipliers there.
+    fn leave_restoration(&mut self) -> Result<(), Status> {
+        let nw = self.n + self.m;
         for i in 0..nw {
             self.zl[i] = self.zlr[i];
             self.zu[i] = self.zur[i];
@@ -1734,7 +1784,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
                 self.zu[i] = if self.hu[i] { 1.0 } else { 0.0 };
             }
         }
-        if !self.nlp.grad(&self.w[..n], &mut self.grad) {
+        if !self.nlp.grad(&self.w[..self.n], &mut self.grad) {
             return Err(self.stop_for_failure());
         }
         self.least_squares_multipliers();
