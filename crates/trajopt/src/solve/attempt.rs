@@ -404,10 +404,9 @@ pub(super) fn attempt(
         // -39.8 mm four times, 1348 iterations, until its rounds ran out,
         // and its retry through the curvature stage certified it).
         let stalled = elastic_retry
-            && last_solved.as_ref().is_some_and(|last| {
-                let moved = verified.verification.min_overall() - last.verification.min_overall();
-                moved.abs() <= STALL_TOLERANCE && last.subknots.len() == subknots.len()
-            });
+            && last_solved
+                .as_ref()
+                .is_some_and(|last| has_stalled(last, &verified, &subknots));
         let done = if options.safe {
             safe_now || stalled || tally.rounds - first_round >= ss.max_rounds + stages.len()
         } else {
@@ -436,14 +435,7 @@ pub(super) fn attempt(
         };
         let added = options.safe
             && repair.apply(&mut margins, &mut subknots, &mut seen, &last.verification);
-        // The next round starts at this one's variables with the elastic
-        // slacks at zero.
-        let mut x = last.result.x().to_vec();
-        for k in tp.knots.iter().chain(&tp.between) {
-            for s in k.slacks.iter() {
-                x[s.index()] = 0.0;
-            }
-        }
+        let x = without_slacks(&tp, &last.result);
         // The active set added pairs that the elastic first solve, not
         // seeing them, drove into overlap: its path says little, so the
         // first solve is done again from the user's start with them
@@ -451,12 +443,7 @@ pub(super) fn attempt(
         // pairs overlapped, and the hard rounds after it took 1373
         // iterations; with the restart 155). One such pair-knot is
         // repaired like any other ([`RESTART_MIN_OVERLAPS`]).
-        let clearance = &last.verification.clearance;
-        let overlapping_added = subknots[before..]
-            .iter()
-            .filter(|k| k.s == 0.0 && clearance[k.pair][k.segment] < 0.0)
-            .count()
-            >= RESTART_MIN_OVERLAPS;
+        let overlapping_added = overlap_where_added(&subknots[before..], &last.verification);
         let next = if only_first_solves && overlapping_added && !tp.is_hard() {
             Next::Restart
         } else if added {
@@ -476,6 +463,38 @@ pub(super) fn attempt(
         };
     };
     outcome(&builder, outer, active_distance, returned, &end, tally)
+}
+
+/// An elastic retry's round `verified` has come back to `last`, the last
+/// round that solved: its smallest exact clearance within
+/// [`STALL_TOLERANCE`] of `last`'s, and no sub-knot added since
+/// (`subknots` are the program's now).
+fn has_stalled(last: &VerifiedRound, verified: &VerifiedRound, subknots: &[SubKnot]) -> bool {
+    let moved = verified.verification.min_overall() - last.verification.min_overall();
+    moved.abs() <= STALL_TOLERANCE && last.subknots.len() == subknots.len()
+}
+
+/// The variables of `result`, a solve of `tp`, with the elastic slacks at
+/// zero: where the next round starts.
+fn without_slacks(tp: &TrajectoryProgram, result: &MathematicalProgramResult) -> Vec<f64> {
+    let mut x = result.x().to_vec();
+    for k in tp.knots.iter().chain(&tp.between) {
+        for s in k.slacks.iter() {
+            x[s.index()] = 0.0;
+        }
+    }
+    x
+}
+
+/// At least [`RESTART_MIN_OVERLAPS`] of the knot constraints the active set
+/// just `added` (sub-knots at `s = 0`) are where `v` found the pair
+/// overlapping.
+fn overlap_where_added(added: &[SubKnot], v: &crate::verify::Verification) -> bool {
+    added
+        .iter()
+        .filter(|k| k.s == 0.0 && v.clearance[k.pair][k.segment] < 0.0)
+        .count()
+        >= RESTART_MIN_OVERLAPS
 }
 
 /// The multipliers of `result` as a warm start of `prog`, a program that
