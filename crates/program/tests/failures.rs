@@ -731,6 +731,7 @@ fn interior_point_rejects_bad_settings_and_first_order_bindings() {
         ("mu_strategy", OptionValue::Str("sideways".into())),
         ("max_iter", OptionValue::Int(-3)),
         ("bound_frac", OptionValue::Num(0.9)),
+        ("residual_ratio_max", OptionValue::Num(1.0)),
         ("print_level", OptionValue::Int(9)),
         ("max_wall_time", OptionValue::Num(f64::NAN)),
         ("acceptable_tol", OptionValue::Str("tight".into())),

@@ -63,6 +63,23 @@ fn all_conformance_problems() {
     }
 }
 
+/// With Ipopt's refinement target (`residual_ratio_max` 1e-10, the
+/// trajectory solves' setting) every problem is solved too, and the
+/// option reaches the solve: the less accurate steps change HS 7's
+/// iterates (37 iterations against 32).
+#[test]
+fn ipopts_refinement_target_solves_the_suite() {
+    let loose = InteriorPointSolver::new().with_option("residual_ratio_max", 1e-10);
+    let mut differs = false;
+    for p in conformance::all() {
+        let r = loose.solve(&p.prog).unwrap();
+        conformance::check(&p, &r, 1e-6, 1e-7);
+        let tight = monotone().solve(&p.prog).unwrap();
+        differs |= r.details().iterations != tight.details().iterations;
+    }
+    assert!(differs, "residual_ratio_max changed no iterate");
+}
+
 /// Iteration counts comparable with Ipopt's, and the same multipliers
 /// (sign convention included).
 #[test]

@@ -329,7 +329,10 @@ pub struct SolveOptions {
     /// Continuation stages solved before the scene's own bodies (`None`:
     /// [`default_continuation`] of the method).
     pub continuation: Option<Vec<Stage>>,
-    /// Settings of the interior-point backend.
+    /// Settings of the interior-point backend (by default `tol` 1e-6,
+    /// `acceptable_tol` 1e-2, `constr_viol_tol` 1e-8, `max_iter` 1000 and
+    /// Ipopt's refinement target `residual_ratio_max` 1e-10; the rest as
+    /// [`InteriorPointSettings::default`]).
     pub interior_point: InteriorPointSettings,
     /// Ipopt's settings (with `backend: Ipopt`).
     pub ipopt: IpoptSettings,
@@ -386,11 +389,17 @@ impl Default for SolveOptions {
             // differentiable where its LP's active set changes, and never
             // reaches a tight tolerance (measured: the iteration limit with
             // the optimal cost on a one-pair scene).
+            // Refinement of the KKT solves to Ipopt's residual ratio (1e-10)
+            // instead of the backend's 1e-12: the same iterations on the
+            // four scenes (bookshelf 253 against 255) and 1.8-6.4 % fewer
+            // instructions (docs/benchmarks.md, "Refinement to Ipopt's
+            // residual ratio").
             interior_point: InteriorPointSettings {
                 tol: 1e-6,
                 acceptable_tol: 1e-2,
                 constr_viol_tol: 1e-8,
                 max_iter: 1000,
+                residual_ratio_max: 1e-10,
                 ..Default::default()
             },
             ipopt: IpoptSettings {

@@ -281,6 +281,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             (&asm.jac_rows, &asm.jac_cols),
             &fixed[..n],
             &free_row,
+            set.residual_ratio_max,
         );
         let z = || vec![0.0; nw];
         Self {

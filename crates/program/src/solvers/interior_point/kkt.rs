@@ -25,8 +25,6 @@ const STATIC_REG: f64 = 1e-10;
 const TINY_PIVOT: f64 = 1e-13;
 /// What a tiny pivot is replaced by (with its expected sign).
 const PIVOT_REPLACEMENT: f64 = 1e-8;
-/// Target residual ratio of iterative refinement.
-const REFINE_TARGET: f64 = 1e-12;
 /// Most refinement steps per solve.
 const MAX_REFINE: usize = 8;
 
@@ -41,6 +39,11 @@ pub(crate) struct Kkt {
     fixed: Vec<bool>,
     free_row: Vec<bool>,
     norm: f64,
+    /// Iterative refinement stops at this residual ratio
+    /// ([`InteriorPointSettings::residual_ratio_max`]).
+    ///
+    /// [`InteriorPointSettings::residual_ratio_max`]: super::InteriorPointSettings::residual_ratio_max
+    refine_target: f64,
     scratch: Vec<f64>,
     resid: Vec<f64>,
     corr: Vec<f64>,
@@ -52,7 +55,8 @@ pub(crate) struct Kkt {
 
 impl Kkt {
     /// The symbolic analysis: the KKT pattern from the Hessian pattern
-    /// `(hess_rows, hess_cols)` (lower triangle) and the Jacobian pattern.
+    /// `(hess_rows, hess_cols)` (lower triangle) and the Jacobian pattern;
+    /// the solves refine until the residual ratio is `refine_target`.
     pub(crate) fn new(
         n: usize,
         m: usize,
@@ -60,6 +64,7 @@ impl Kkt {
         jac: (&[usize], &[usize]),
         fixed: &[bool],
         free_row: &[bool],
+        refine_target: f64,
     ) -> Self {
         let mut entries = Vec::with_capacity(hess.0.len() + jac.0.len());
         let mut kept_h = Vec::with_capacity(hess.0.len());
@@ -111,6 +116,7 @@ impl Kkt {
             fixed: fixed.to_vec(),
             free_row: free_row.to_vec(),
             norm: 1.0,
+            refine_target,
             scratch: vec![0.0; 2 * (n + m)],
             resid: vec![0.0; n + m],
             corr: vec![0.0; n + m],
@@ -180,7 +186,7 @@ impl Kkt {
         let rhs_norm = max_abs(rhs);
         let mut ratio = self.residual(rhs, sol, rhs_norm);
         for _ in 0..MAX_REFINE {
-            if ratio <= REFINE_TARGET || !ratio.is_finite() {
+            if ratio <= self.refine_target || !ratio.is_finite() {
                 break;
             }
             self.corr.copy_from_slice(&self.resid);

@@ -173,6 +173,14 @@ pub struct InteriorPointSettings {
     /// the start exceeds this are scaled down to it
     /// (`nlp_scaling_max_gradient`).
     pub nlp_scaling_max_gradient: f64,
+    /// Iterative refinement of each KKT solve stops once the residual
+    /// ratio `|r| / (|rhs| + |K| |sol|)` (max norms) is at most this
+    /// (`residual_ratio_max`; at most 8 refinement steps). Ipopt's default
+    /// is 1e-10; this backend's is 1e-12: the conformance suite then takes
+    /// 131 iterations instead of 136 (HS 7 32 instead of 37). The
+    /// trajectory solves of `mott-trajopt` use 1e-10 (fewer refinement
+    /// solves, the same iterations).
+    pub residual_ratio_max: f64,
     /// Console output on stdout (`print_level`): 0 silent, 1 one line per
     /// iteration, 2 and 3 also line-search and regularization events.
     pub print_level: u8,
@@ -208,6 +216,7 @@ impl Default for InteriorPointSettings {
             warm_start_bound_push: 1e-3,
             warm_start_mult_bound_push: 1e-3,
             nlp_scaling_max_gradient: 100.0,
+            residual_ratio_max: 1e-12,
             print_level: 0,
             solve_auxiliary: true,
             convexify: true,
@@ -248,6 +257,12 @@ impl InteriorPointSettings {
             self.warm_start_mult_bound_push,
         )?;
         positive("nlp_scaling_max_gradient", self.nlp_scaling_max_gradient)?;
+        if !(self.residual_ratio_max > 0.0 && self.residual_ratio_max < 1.0) {
+            return Err(bad(
+                "residual_ratio_max",
+                format!("must be in (0, 1), got {}", self.residual_ratio_max),
+            ));
+        }
         if !(self.bound_frac > 0.0 && self.bound_frac <= 0.5) {
             return Err(bad(
                 "bound_frac",
@@ -307,6 +322,7 @@ impl InteriorPointSettings {
             "warm_start_bound_push" => self.warm_start_bound_push = num()?,
             "warm_start_mult_bound_push" => self.warm_start_mult_bound_push = num()?,
             "nlp_scaling_max_gradient" => self.nlp_scaling_max_gradient = num()?,
+            "residual_ratio_max" => self.residual_ratio_max = num()?,
             "print_level" => {
                 self.print_level = u8::try_from(int()?)
                     .map_err(|_| bad(name, format!("must be 0..=3, got {value}")))?
