@@ -479,6 +479,9 @@ fn a_failed_continuation_is_retried_without_it() {
     // certified in 4 rounds either.
     options.safe_settings.active_fastest_timing = false;
     options.cold_mu = Some(0.1);
+    // The KKT refinement before the sixteenth session: with Ipopt's 1e-10
+    // (the default since) the retry is not certified in 4 rounds either.
+    options.interior_point.residual_ratio_max = 1e-12;
     let o = run(&scene, &options);
     check_safe(&o, &scene);
     let first = o.report.first_attempt_failure.as_deref().unwrap_or("");
