@@ -1,7 +1,8 @@
 //! The MOTT conditions as a differentiable distance query (bi-level, smooth):
 //! for every pair at one knot, `phi(q)` is found by the dedicated MOTT solver
 //! ([`mott_geometry::MottSolver`], warm-started from the previous
-//! evaluation), and its derivatives follow from the implicit function
+//! evaluation, moved to first order by `dz/dq` when the solver's last
+//! Jacobian was taken there), and its derivatives follow from the implicit function
 //! theorem on the full-rank conditions `F(q, z) = 0`:
 //!
 //! ```text
@@ -143,13 +144,24 @@ impl KnotMottReduced {
     fn solve(&self, q: &[f64]) -> Result<Vec<mott_geometry::mott::FullUnknowns>, EvalError> {
         let mut c = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if !(c.fresh && c.q.as_slice() == q) {
+            let fresh = c.fresh;
             c.fresh = false;
-            c.first.iter_mut().for_each(|f| *f = None);
+            let facts: Vec<Option<FirstOrder>> = c.first.iter_mut().map(Option::take).collect();
             for p in 0..self.pairs.len() {
                 let (pa, pb) = self.mott.pair_poses(q, p)?;
                 let (a, b) = self.pairs[p];
                 let bodies = self.mott.bodies();
-                let warm = c.solutions[p];
+                // The last solution, moved to first order when its facts
+                // were computed there (at the solver's iterate, whose
+                // Jacobian it asked for; the line search's first trial
+                // point lies along a step from there). Keeping the
+                // iterate's facts for the backtracking trial points too
+                // measured the same (bookshelf with `mott-bilevel`: 2.965 G
+                // instructions against 2.949 G).
+                let mut warm = c.solutions[p];
+                if let (true, Some(w), Some(f)) = (fresh, warm.as_mut(), &facts[p]) {
+                    *w = predicted(w, f, &c.q, q);
+                }
                 let s = crate::bodies::mott_query(
                     &self.solver,
                     &bodies[a],
@@ -228,6 +240,28 @@ impl KnotMottReduced {
             .ok_or_else(|| EvalError::new("singular MOTT conditions"))?;
         Ok(FirstOrder { vars, grad, nu, dz })
     }
+}
+
+/// The warm start at `q` predicted from the solution `s` at `q0` to first
+/// order: `z + (dz/dq) (q - q0)`, with `dz/dq` from `f`, the first-order
+/// facts at `q0`. The prediction is only a start: the MOTT solver's Newton
+/// iterations (and its fallbacks) decide the solution. A prediction that
+/// is not finite, or whose direction vanishes, is `s` itself.
+fn predicted(s: &MottSolution, f: &FirstOrder, q0: &[f64], q: &[f64]) -> MottSolution {
+    let dq = DVector::from_iterator(f.vars.len(), f.vars.iter().map(|&v| q[v] - q0[v]));
+    let step = &f.dz * dq;
+    let mut z = s.unknowns.to_vector();
+    for (zi, si) in z.iter_mut().zip(step.iter()) {
+        *zi += si;
+    }
+    let u = mott_geometry::mott::FullUnknowns::from_vector(&z);
+    let norm = u.a.norm();
+    let mut w = *s;
+    if norm > 0.0 && z.iter().all(|v| v.is_finite()) {
+        w.unknowns = u;
+        w.normal = u.a / norm;
+    }
+    w
 }
 
 impl Evaluator for KnotMottReduced {

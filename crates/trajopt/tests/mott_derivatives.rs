@@ -329,6 +329,37 @@ fn reduced_mott_derivatives() {
     }
 }
 
+/// The bi-level evaluator warm-starts a new configuration from the first
+/// order prediction of the last one whose Jacobian it computed (as along
+/// a line search: the Jacobian at the iterate, then trial points along a
+/// step). The prediction is only a start: every offset equals that of an
+/// evaluator without any history, evaluated at the same configuration.
+#[test]
+fn reduced_mott_warm_starts_do_not_change_the_offsets() {
+    use mott_program::Evaluator;
+    use mott_trajopt::KnotMottReduced;
+    let m = Arc::new(model());
+    let bodies = bodies(&m, Smoothing::OneSided, false);
+    let pairs = [(0, 1), (0, 2), (2, 1)];
+    let ev = KnotMottReduced::new(m.clone(), bodies.clone(), &pairs, false);
+    let q0 = [0.6, 0.2, 0.3, 0.1, -0.2, 0.3, 0.2, -0.3, 0.05];
+    let step = [0.3, -0.2, 0.1, 0.2, 0.1, -0.3, 0.2, 0.4, -0.05];
+    let mut y = [0.0; 3];
+    let mut jv = vec![0.0; ev.jacobian_sparsity().len()];
+    ev.eval(&q0, &mut y).unwrap();
+    ev.jacobian(&q0, &mut jv).unwrap();
+    for alpha in [1.0, 0.5, 0.25, 0.125] {
+        let q: Vec<f64> = q0.iter().zip(&step).map(|(a, d)| a + alpha * d).collect();
+        ev.eval(&q, &mut y).unwrap();
+        let fresh = KnotMottReduced::new(m.clone(), bodies.clone(), &pairs, false);
+        let mut y_fresh = [0.0; 3];
+        fresh.eval(&q, &mut y_fresh).unwrap();
+        for (a, b) in y.iter().zip(&y_fresh) {
+            assert!((a - b).abs() < 1e-9, "alpha {alpha}: {a} against {b}");
+        }
+    }
+}
+
 /// A knot evaluator seen between two knots: chain rule of the
 /// interpolation, for the three knot evaluators.
 #[test]
