@@ -147,7 +147,7 @@ impl KnotMottReduced {
             let fresh = c.fresh;
             c.fresh = false;
             let facts: Vec<Option<FirstOrder>> = c.first.iter_mut().map(Option::take).collect();
-            for p in 0..self.pairs.len() {
+            for (p, facts) in facts.iter().enumerate() {
                 let (pa, pb) = self.mott.pair_poses(q, p)?;
                 let (a, b) = self.pairs[p];
                 let bodies = self.mott.bodies();
@@ -159,7 +159,7 @@ impl KnotMottReduced {
                 // measured the same (bookshelf with `mott-bilevel`: 2.965 G
                 // instructions against 2.949 G).
                 let mut warm = c.solutions[p];
-                if let (true, Some(w), Some(f)) = (fresh, warm.as_mut(), &facts[p]) {
+                if let (true, Some(w), Some(f)) = (fresh, warm.as_mut(), facts) {
                     *w = predicted(w, f, &c.q, q);
                 }
                 let s = crate::bodies::mott_query(
