@@ -2,8 +2,8 @@
 //! for every pair at one knot, `phi(q)` is found by the dedicated MOTT solver
 //! ([`mott_geometry::MottSolver`], warm-started from the previous
 //! evaluation, moved to first order by `dz/dq` when the solver's last
-//! Jacobian was taken there), and its derivatives follow from the implicit function
-//! theorem on the full-rank conditions `F(q, z) = 0`:
+//! Jacobian was taken there), and its derivatives follow from the implicit
+//! function theorem on the full-rank conditions `F(q, z) = 0`:
 //!
 //! ```text
 //!   nu = -J_z^{-T} e_phi
@@ -157,7 +157,7 @@ impl KnotMottReduced {
                 // point lies along a step from there). Keeping the
                 // iterate's facts for the backtracking trial points too
                 // measured the same (bookshelf with `mott-bilevel`: 2.965 G
-                // instructions against 2.949 G).
+                // instructions against 2.938 G).
                 let mut warm = c.solutions[p];
                 if let (true, Some(w), Some(f)) = (fresh, warm.as_mut(), facts) {
                     *w = predicted(w, f, &c.q, q);

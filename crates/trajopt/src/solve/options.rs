@@ -389,6 +389,7 @@ impl Default for SolveOptions {
             // differentiable where its LP's active set changes, and never
             // reaches a tight tolerance (measured: the iteration limit with
             // the optimal cost on a one-pair scene).
+            //
             // Refinement of the KKT solves to Ipopt's residual ratio (1e-10)
             // instead of the backend's 1e-12: the same iterations on the
             // four scenes (bookshelf 253 against 255) and 1.8-6.4 % fewer

@@ -179,7 +179,7 @@ pub struct InteriorPointSettings {
     /// is 1e-10; this backend's is 1e-12: the conformance suite then takes
     /// 131 iterations instead of 136 (HS 7 32 instead of 37). The
     /// trajectory solves of `mott-trajopt` use 1e-10 (fewer refinement
-    /// solves, the same iterations).
+    /// solves, about the same iterations).
     pub residual_ratio_max: f64,
     /// Console output on stdout (`print_level`): 0 silent, 1 one line per
     /// iteration, 2 and 3 also line-search and regularization events.
