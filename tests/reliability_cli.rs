@@ -348,3 +348,36 @@ fn the_bench_warms_up_untimed_and_says_how_often() {
         assert_eq!(none[0][key], warm[0][key], "{key}");
     }
 }
+
+#[test]
+fn print_level_shows_the_solvers_log() {
+    // One header and one line per iteration of every solve on stdout,
+    // before the summary; the iteration count is the report's.
+    let json = solved_report(&["solve", "freebody", "--json"]);
+    let iterations = json["iterations"].as_u64().unwrap() as usize;
+    let rounds = json["rounds"].as_u64().unwrap() as usize;
+    let o = mott(&["solve", "freebody", "--print-level", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let headers = out.lines().filter(|l| l.starts_with("iter ")).count();
+    assert_eq!(headers, rounds, "{out}");
+    // Iteration 0 of every solve and each iteration after it.
+    let lines = out
+        .lines()
+        .filter(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<usize>().is_ok())
+        })
+        .count();
+    assert_eq!(lines, iterations + rounds, "{out}");
+    assert!(out.contains("solved"), "{out}");
+    // Not with `--json` (both on stdout), and a level the backend does not
+    // have is an error that names the option.
+    let o = mott(&["solve", "freebody", "--print-level", "1", "--json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    fails_with(
+        &["solve", "freebody", "--print-level", "7"],
+        &["print_level", "0..=3"],
+    );
+}

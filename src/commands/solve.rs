@@ -7,7 +7,7 @@
 //!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
 //!                  [--active-distance D|all|auto] [--active-start-only]
 //!                  [--cold-mu MU] [--convexify] [--verbose]
-//!                  [--json] [--out DIR] [--quiet]
+//!                  [--print-level N] [--json] [--out DIR] [--quiet]
 //! ```
 //!
 //! `SCENE` is a scene file or a bundled scene name. The safe mode is on
@@ -42,6 +42,13 @@ pub struct Args {
     /// Print one line per round (rounds, sub-knots, clearance) on stderr.
     #[arg(long)]
     pub verbose: bool,
+    /// The NLP solver's own log on stdout, one line per iteration of every
+    /// solve, at this level (the solver's `print_level`: 0-3 for the
+    /// interior-point backend, 2 and 3 adding its line-search and
+    /// regularization events; 0-12 for Ipopt). It turns the progress line
+    /// off; not with `--json`, whose report is on stdout too.
+    #[arg(long, value_name = "N", conflicts_with = "json")]
+    pub print_level: Option<u8>,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -337,8 +344,16 @@ pub fn summary(r: &SolveReport) -> String {
 pub fn run(args: Args) -> CmdResult {
     let method = Method::from_name(&args.method)
         .ok_or_else(|| format!("unknown method `{}`", args.method))?;
-    let (scene, options) = args.common.prepare(&args.scene, method)?;
-    let progress = Progress::new(args.quiet || args.json);
+    let (scene, mut options) = args.common.prepare(&args.scene, method)?;
+    if let Some(level) = args.print_level {
+        options.interior_point.print_level = level;
+        options.ipopt.print_level = level;
+        match options.backend {
+            Backend::InteriorPoint => options.interior_point.validate()?,
+            Backend::Ipopt => options.ipopt.validate()?,
+        }
+    }
+    let progress = Progress::new(args.quiet || args.json || args.print_level.is_some());
     let outcome = solve_with_progress(&scene, &options, &progress, args.verbose)?;
     let report = &outcome.report;
     if args.json {

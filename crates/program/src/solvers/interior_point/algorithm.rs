@@ -19,8 +19,17 @@ use crate::MuStrategy;
 use crate::assembly::{EvalFailure, EvalFailureKind, EvalStage};
 use crate::result::IterationInfo;
 use crate::solvers::finish::FailureLog;
+use std::io::Write;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
+
+/// A line of the console log (`print_level`) on stdout. A failed write (a
+/// closed pipe) is ignored: the log must not end or panic the solve.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
 
 // Ipopt's defaults (Wächter & Biegler 2006, and the Ipopt options).
 const KAPPA_EPS: f64 = 10.0;
@@ -1056,7 +1065,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         if ok {
             self.hess.iter_mut().zip(&c).for_each(|(h, &d)| *h += d);
             if self.set.print_level >= 3 {
-                println!("    inertia correction: convexified Hessian");
+                say!("    inertia correction: convexified Hessian");
             }
         }
         self.hess_convexification = c;
@@ -1076,7 +1085,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             KW_PLUS * self.delta_w
         };
         if self.set.print_level >= 3 {
-            println!("    inertia correction: delta_w = {:.2e}", self.delta_w);
+            say!("    inertia correction: delta_w = {:.2e}", self.delta_w);
         }
         if self.delta_w > DW_MAX {
             Err(())
@@ -1145,7 +1154,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         let ratio = self.kkt.solve(&self.rhs, &mut self.sol);
         if ratio.is_nan() || ratio > SINGULAR_RATIO {
             if self.set.print_level >= 3 {
-                println!("    inaccurate solve: residual ratio {ratio:.2e}");
+                say!("    inaccurate solve: residual ratio {ratio:.2e}");
             }
             return false;
         }
@@ -1412,7 +1421,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
 
     fn line_search_failed(&mut self, theta0: f64) -> Result<Search, Status> {
         if self.set.print_level >= 2 {
-            println!("    line search failed (theta = {theta0:.2e})");
+            say!("    line search failed (theta = {theta0:.2e})");
         }
         let active_rows = self.row.iter().any(|&r| r != Row::Free);
         if !active_rows || theta0 <= 1e-3 * self.set.tol {
@@ -1834,9 +1843,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
         self.log.push(info);
         if self.set.print_level >= 1 {
             if self.iter == 0 {
-                println!("iter    objective      inf_pr    inf_du  lg(mu)  lg(rg)  alpha_pr");
+                say!("iter    objective      inf_pr    inf_du  lg(mu)  lg(rg)  alpha_pr");
             }
-            println!(
+            say!(
                 "{:4}{} {:14.7e} {:9.2e} {:9.2e} {:7.2} {:>7} {:9.2e}",
                 info.iteration,
                 if restoration { 'r' } else { ' ' },
