@@ -381,3 +381,28 @@ fn print_level_shows_the_solvers_log() {
         &["print_level", "0..=3"],
     );
 }
+
+#[test]
+fn a_closed_stdout_ends_the_solvers_log_quietly() {
+    // `mott solve ... --print-level 1 | head -1`: the solver's log lines
+    // after the pipe closes are dropped; no panic, the solve ends as usual.
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mott"))
+        .args(["solve", "bookshelf", "--print-level", "3"])
+        .env_remove("MOTT_PACKAGE_PATH")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run mott");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("iter "), "{first}");
+    // The reader is dropped here: stdout is closed.
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(o.status.code(), Some(0), "{err}");
+}
