@@ -751,11 +751,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             self.last_dual_inf = du / so;
             // After a restoration phase its last iteration was reported.
             if !std::mem::take(&mut self.just_restored) && !self.report(false) {
-                return if self.nlp.fatal.is_some() {
-                    Status::Panicked
-                } else {
-                    Status::UserStop
-                };
+                return self.stopped_by_callback();
             }
             let unscaled_ok = pr_unscaled <= self.set.constr_viol_tol
                 && du / so <= self.set.dual_inf_tol
@@ -1094,13 +1090,13 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
     }
 
-    /// Solves for the step with barrier parameter `mu` (the constraint
-    /// part of the right-hand side is `c`, or `ct` for a second-order
-    /// correction). Retries with more regularization when the solve is
-    /// inaccurate. Writes `dw`, `dy`, `dzl`, `dzu`.
-    fn newton_step(&mut self, mu: f64, soc: bool) -> bool {
+    /// Solves for the step with barrier parameter `mu`, of the main
+    /// problem or (`resto`) of the restoration problem. Retries with more
+    /// regularization when the solve is inaccurate. Writes `dw`, `dy`,
+    /// `dzl`, `dzu`.
+    fn newton_step(&mut self, mu: f64, resto: bool) -> bool {
         for _attempt in 0..8 {
-            if self.solve_step(mu, soc, false) {
+            if self.solve_step(mu, false, resto) {
                 return true;
             }
             // Numerically singular: regularize more and refactorize.
@@ -1109,7 +1105,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             } else if self.increase_delta_w().is_err() {
                 return false;
             }
-            self.assemble(false);
+            self.assemble(resto);
             self.kkt.factorize();
         }
         false
@@ -1694,22 +1690,10 @@ impl<'a, 'p> Ipm<'a, 'p> {
             return Err(self.stop_for_failure());
         }
         self.compute_sigma(Some(()));
-        if self.factorize_with_correction(true).is_err() {
+        if self.factorize_with_correction(true).is_err() || !self.newton_step(self.mu_resto, true) {
             return Err(Status::RestorationFailed);
         }
-        for _ in 0..8 {
-            if self.solve_step(self.mu_resto, false, true) {
-                return Ok(());
-            }
-            if self.delta_c == 0.0 {
-                self.delta_c = DC_BAR * self.mu.powf(KAPPA_C);
-            } else if self.increase_delta_w().is_err() {
-                break;
-            }
-            self.assemble(true);
-            self.kkt.factorize();
-        }
-        Err(Status::RestorationFailed)
+        Ok(())
     }
 
     /// Backtracking (Armijo) on the merit `1/2 |c|^2` + proximal term +
@@ -1770,11 +1754,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
         self.iter += 1;
         self.last_dual_inf = f64::NAN;
         if !self.report(true) {
-            return Err(if self.nlp.fatal.is_some() {
-                Status::Panicked
-            } else {
-                Status::UserStop
-            });
+            return Err(self.stopped_by_callback());
         }
         Ok(())
     }
@@ -1827,6 +1807,16 @@ impl<'a, 'p> Ipm<'a, 'p> {
     }
 
     // ----- reporting ------------------------------------------------------
+
+    /// Why [`Ipm::report`] stopped the solve: the user's callback panicked
+    /// or asked to stop.
+    fn stopped_by_callback(&self) -> Status {
+        if self.nlp.fatal.is_some() {
+            Status::Panicked
+        } else {
+            Status::UserStop
+        }
+    }
 
     /// Logs the iteration and calls the user's callback; false to stop.
     fn report(&mut self, restoration: bool) -> bool {
