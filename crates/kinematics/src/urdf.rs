@@ -233,7 +233,7 @@ impl UrdfLoader {
             urdf_rs::Geometry::Capsule { radius, length } => {
                 if !(positive(*radius) && length.is_finite() && *length >= 0.0) {
                     return Err(bad(format!(
-                        "capsule radius {radius} and length {length} must be positive"
+                        "capsule radius {radius} must be positive and length {length} non-negative"
                     )));
                 }
                 Shape::Capsule {
