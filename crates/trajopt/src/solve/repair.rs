@@ -145,11 +145,10 @@ impl Repair<'_> {
                 last,
                 before,
             };
-            if !self.outer {
-                pair.raise_knot_margins(m);
-            }
             if self.outer {
                 added |= pair.neighbour_subknots(subknots);
+            } else {
+                pair.raise_knot_margins(m);
             }
             added |= pair.repair_segments(subknots);
         }
