@@ -8,7 +8,7 @@
 
 use mott::bundled::load_scene;
 use mott::trajopt::scene::{Scene, SceneLoader};
-use mott::trajopt::{ActiveSet, Backend, Method, Sets, SolveOptions, SolveOutcome, solve};
+use mott::trajopt::{ActiveSet, Backend, Method, Sets, SolveOptions, SolveOutcome, Start, solve};
 
 fn run(scene: &Scene, options: &SolveOptions) -> SolveOutcome {
     solve(scene, options, &mut |_| {}).expect("the solve runs")
@@ -253,17 +253,44 @@ fn freebody_and_drone_dcol_are_solved_safely() {
 }
 
 /// The book goes down between the bookends with the single-level MOTT
-/// conditions too (8 solves), with inner sets: at the goal the outer sets
-/// of the book and the shelf overlap, so `Sets::Auto` keeps inner ones.
+/// conditions too. At the goal the outer sets of the book and the shelf
+/// overlap (a narrow endpoint), so the first solve starts at the fastest
+/// timing, with outer sets, and is certified (42 iterations); from the
+/// straight line `Sets::Auto` keeps inner sets.
 #[test]
 fn bookshelf_is_solved_safely() {
     let scene = load_scene("bookshelf").unwrap();
     let o = run(&scene, &SolveOptions::default());
     check_safe(&o, &scene);
-    assert!(!o.report.outer_sets);
+    assert!(o.report.outer_sets);
+    assert_eq!(o.report.start, "fastest");
+    assert_eq!(o.report.rounds, 1);
     let options = SolveOptions::default();
-    assert!(!Sets::Auto.outer(&scene, &options).unwrap());
-    assert!(Sets::Outer.outer(&scene, &options).unwrap());
+    assert_eq!(
+        Start::Auto.resolve(&scene, &options).unwrap(),
+        Start::FastestTiming
+    );
+    assert!(Sets::Auto.outer(&scene, &options).unwrap());
+    let line = SolveOptions {
+        start: Start::StraightLine,
+        ..SolveOptions::default()
+    };
+    assert!(!Sets::Auto.outer(&scene, &line).unwrap());
+    assert!(Sets::Outer.outer(&scene, &line).unwrap());
+}
+
+/// Without a narrow endpoint `Start::Auto` is the straight line.
+#[test]
+fn the_automatic_start_is_the_line_without_a_narrow_endpoint() {
+    for name in ["freebody", "drone", "dual_arm"] {
+        let scene = load_scene(name).unwrap();
+        let options = SolveOptions::default();
+        assert_eq!(
+            Start::Auto.resolve(&scene, &options).unwrap(),
+            Start::StraightLine,
+            "{name}"
+        );
+    }
 }
 
 /// `Sets::Auto` chooses outer sets for `mott` in safe mode where the ends

@@ -6,7 +6,7 @@
 //!                  [--backend interior-point|ipopt] [--elastic W] [--curvature-floor F]
 //!                  [--sets inner|outer|auto] [--outer] [--continuation STAGES]
 //!                  [--active-distance D|all|auto] [--active-start-only]
-//!                  [--cold-mu MU] [--convexify] [--verbose]
+//!                  [--cold-mu MU] [--start auto|line|fastest] [--convexify] [--verbose]
 //!                  [--print-level N] [--json] [--out DIR] [--quiet]
 //! ```
 //!
@@ -21,7 +21,7 @@ use super::CmdResult;
 use super::progress::Progress;
 use mott_geometry::Smoothing;
 use mott_trajopt::{
-    ActiveSet, Backend, Method, ProgressEvent, Sets, SolveOptions, SolveReport, Stage, solve,
+    ActiveSet, Backend, Method, ProgressEvent, Sets, SolveOptions, SolveReport, Stage, Start, solve,
 };
 use std::path::PathBuf;
 
@@ -143,6 +143,14 @@ pub struct SolveArgs {
     /// `mott-bilevel`, 0.1 for the other methods)
     #[arg(long, value_name = "MU")]
     pub cold_mu: Option<f64>,
+    /// The start of the first solve: `line` (the straight line from start
+    /// to goal, knot t at t / (T - 1) of the way), `fastest` (the same line
+    /// at the fastest timing the velocity limits allow, the goal held once
+    /// reached) or `auto` (the default: `fastest` where some pair's outer
+    /// sets overlap at the start or the goal, as in the bookshelf's slot,
+    /// `line` otherwise).
+    #[arg(long, value_name = "auto|line|fastest", default_value = "auto")]
+    pub start: Start,
     /// With an active set that has a distance, choose it from the start's
     /// knots only, not also from the straight line at its fastest timing
     /// (the rule before 2026-12-16).
@@ -255,6 +263,7 @@ impl SolveArgs {
         options.safe_settings.active_fastest_timing = !self.active_start_only;
         options.safe_settings.crossing_subknots = !self.no_crossing_subknots;
         options.cold_mu = self.cold_mu;
+        options.start = self.start;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {
                 Vec::new()
@@ -311,13 +320,14 @@ pub fn solve_with_progress(
 /// A few lines for people.
 pub fn summary(r: &SolveReport) -> String {
     let mut s = format!(
-        "{}  method {}  rho {}  smoothing {}  safe {}  sets {}  active {}\n  {}  {:.1} ms  {} iterations  {} round(s)  cost {:.6}\n  min exact clearance {:.4} m (knots {:.4} m)",
+        "{}  method {}  rho {}  smoothing {}  safe {}  sets {}  start {}  active {}\n  {}  {:.1} ms  {} iterations  {} round(s)  cost {:.6}\n  min exact clearance {:.4} m (knots {:.4} m)",
         r.scene,
         r.method,
         r.rho,
         r.smoothing,
         if r.safe { "on" } else { "off" },
         if r.outer_sets { "outer" } else { "inner" },
+        r.start,
         r.active_distance
             .map_or_else(|| "all".to_string(), |d| format!("{d} m")),
         if r.success {

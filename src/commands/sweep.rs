@@ -7,7 +7,7 @@
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
 //!            [--active-distance D|all|auto] [--active-start-only]
 //!            [--no-crossing-subknots]
-//!            [--sets inner|outer|auto] [--convexify]
+//!            [--sets inner|outer|auto] [--convexify] [--start auto|line|fastest]
 //! ```
 //!
 //! - `--freebody K` (default 20): variants of the bundled freebody scene,
@@ -47,7 +47,7 @@
 use super::CmdResult;
 use super::progress::BatchProgress;
 use mott_trajopt::scene::{JointValues, SceneError, SceneFile};
-use mott_trajopt::{ActiveSet, Sets, SolveOptions, solve};
+use mott_trajopt::{ActiveSet, Sets, SolveOptions, Start, solve};
 use serde::Serialize;
 
 /// Arguments of `mott sweep`.
@@ -110,6 +110,10 @@ pub struct Args {
     /// Convexified Hessians, as `mott solve --convexify`.
     #[arg(long)]
     pub convexify: bool,
+    /// The start of the first solve, as `mott solve --start`: `auto` (the
+    /// default), `line` or `fastest`.
+    #[arg(long, value_name = "auto|line|fastest", default_value = "auto")]
+    pub start: Start,
 }
 
 /// Draws per variant before giving up.
@@ -351,6 +355,7 @@ fn run_variant(
     options.safe_settings.crossing_subknots = !args.no_crossing_subknots;
     options.sets = args.sets;
     options.convexify = args.convexify;
+    options.start = args.start;
     match solve(&scene, &options, &mut |_| {}) {
         Ok(o) => {
             let rep = o.report;
@@ -591,6 +596,7 @@ mod tests {
             no_crossing_subknots: false,
             sets: Sets::Auto,
             convexify: false,
+            start: Start::Auto,
         }
     }
 

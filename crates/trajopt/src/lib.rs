@@ -65,6 +65,6 @@ pub use reduced_constraint::KnotMottReduced;
 pub use report::SolveReport;
 pub use solve::{
     ActiveSet, Backend, ProgressEvent, SafeSettings, Sets, SolveOptions, SolveOutcome, Stage,
-    curvature_stage, default_continuation, solve,
+    Start, curvature_stage, default_continuation, solve,
 };
 pub use verify::Verification;

@@ -163,6 +163,11 @@ pub struct SolveReport {
     /// [`crate::solve::Sets`]) rather than lying inside them.
     #[serde(default)]
     pub outer_sets: bool,
+    /// Where the first solve started: `line` (the straight line),
+    /// `fastest` (the straight line at its fastest timing) or `guess` (the
+    /// caller's initial guess) ([`crate::solve::Start`]).
+    #[serde(default)]
+    pub start: String,
     /// The active set's distance on this scene (m), `null` when every
     /// pair was constrained at every knot
     /// ([`crate::solve::ActiveSet::distance`]).

@@ -129,6 +129,7 @@ fn assemble(
         smoothing: "paper".into(),
         safe: rounds.len() > 1,
         outer_sets: false,
+        start: "line".into(),
         active_distance: None,
         success: min_all >= 0.0,
         status: "Solve_Succeeded".into(),

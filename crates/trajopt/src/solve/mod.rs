@@ -114,8 +114,8 @@ mod placement;
 mod repair;
 
 pub use options::{
-    ActiveSet, Backend, MOTT_COLD_MU, SafeSettings, Sets, SolveOptions, Stage, curvature_stage,
-    default_continuation,
+    ActiveSet, Backend, MOTT_COLD_MU, SafeSettings, Sets, SolveOptions, Stage, Start,
+    curvature_stage, default_continuation,
 };
 
 use crate::bodies::CollisionBody;
@@ -189,11 +189,42 @@ pub fn solve(
     if let Some(g) = &options.initial_guess {
         check_guess(scene, g)?;
     }
+    let plan = options::plan(scene, options)?;
+    let start = match (&options.initial_guess, plan.start) {
+        (Some(_), _) => "guess",
+        (None, s) => s.name(),
+    };
+    // The start as an initial guess, so that every attempt and retry of
+    // this solve starts there.
+    let with_start;
+    let options = if options.initial_guess.is_none() && plan.start == Start::FastestTiming {
+        with_start = SolveOptions {
+            initial_guess: Some(scene.fastest_straight_line()),
+            ..options.clone()
+        };
+        &with_start
+    } else {
+        options
+    };
+    let mut outcome = solve_planned(scene, options, plan, started, progress)?;
+    outcome.report.start = start.into();
+    Ok(outcome)
+}
+
+/// [`solve`] with the first attempt's sets and start chosen (the start
+/// already in `options.initial_guess`).
+fn solve_planned(
+    scene: &Scene,
+    options: &SolveOptions,
+    plan: options::Plan,
+    started: Instant,
+    progress: &mut dyn FnMut(&ProgressEvent),
+) -> Result<SolveOutcome, TrajoptError> {
     let stages = options
         .continuation
         .clone()
         .unwrap_or_else(|| default_continuation(options));
-    let (outer, outer_bodies) = options.sets.choose(scene, options)?;
+    let (outer, outer_bodies) = (plan.outer, plan.outer_bodies);
     let mut first = attempt(
         scene,
         options,

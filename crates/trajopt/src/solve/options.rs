@@ -204,32 +204,68 @@ pub enum Sets {
 }
 
 impl Sets {
-    /// Whether the solve of `scene` with `options` uses outer sets.
+    /// Whether the solve of `scene` with `options` uses outer sets (in its
+    /// first attempt).
     pub fn outer(self, scene: &Scene, options: &SolveOptions) -> Result<bool, TrajoptError> {
-        self.choose(scene, options).map(|(outer, _)| outer)
+        let options = SolveOptions {
+            sets: self,
+            ..options.clone()
+        };
+        Ok(plan(scene, &options)?.outer)
     }
+}
 
-    /// [`Sets::outer`], and the scene's outer bodies when `Auto` built them
-    /// for its check and chose them (the first attempt uses them).
-    pub(super) fn choose(
-        self,
-        scene: &Scene,
-        options: &SolveOptions,
-    ) -> Result<(bool, Option<SceneBodies>), TrajoptError> {
-        match self {
-            Sets::Inner => Ok((false, None)),
-            Sets::Outer => Ok((true, None)),
-            Sets::Auto if !(options.safe && options.auxiliary_unknowns()) => Ok((false, None)),
-            Sets::Auto => {
-                let bodies = collision_bodies(scene, options.curvature_floor, true)?;
-                let need = options.safe_settings.initial_margin;
-                let outer = [&scene.start, &scene.goal]
-                    .into_iter()
-                    .all(|q| outer_offsets_at_least(scene, &bodies, q, need));
-                Ok((outer, outer.then(|| Arc::new(bodies))))
-            }
-        }
-    }
+/// What a solve's first attempt starts with: the sets, the start, and the
+/// outer bodies when the choice built them (the attempt uses them).
+pub(super) struct Plan {
+    /// Outer sets.
+    pub(super) outer: bool,
+    /// The scene's outer bodies, when `outer` and already built.
+    pub(super) outer_bodies: Option<SceneBodies>,
+    /// The start when the options give no initial guess (never `Auto`).
+    pub(super) start: Start,
+}
+
+/// [`Sets`] and [`Start`] of the first attempt, which depend on each other
+/// at a narrow endpoint ([`Start::Auto`]): there `Sets::Auto` chooses outer
+/// sets only from the fastest timing (from the straight line the
+/// bookshelf's outer sets are not certified in 15 rounds, inner ones in
+/// 8), and `Start::Auto` chooses the fastest timing.
+pub(super) fn plan(scene: &Scene, options: &SolveOptions) -> Result<Plan, TrajoptError> {
+    let auto_outer = options.sets == Sets::Auto && options.safe && options.auxiliary_unknowns();
+    // The outer bodies and the endpoints' check, only where a choice needs
+    // them.
+    let narrow = if auto_outer || options.start == Start::Auto {
+        let bodies = collision_bodies(scene, options.curvature_floor, true)?;
+        let need = options.safe_settings.initial_margin;
+        let narrow = ![&scene.start, &scene.goal]
+            .into_iter()
+            .all(|q| outer_offsets_at_least(scene, &bodies, q, need));
+        Some((narrow, bodies))
+    } else {
+        None
+    };
+    let is_narrow = narrow.as_ref().is_some_and(|(n, _)| *n);
+    let start = match options.start {
+        Start::Auto if is_narrow => Start::FastestTiming,
+        Start::Auto => Start::StraightLine,
+        s => s,
+    };
+    let fastest = options.initial_guess.is_none() && start == Start::FastestTiming;
+    let outer = match options.sets {
+        Sets::Inner => false,
+        Sets::Outer => true,
+        Sets::Auto => auto_outer && (!is_narrow || fastest),
+    };
+    let outer_bodies = match narrow {
+        Some((_, bodies)) if outer && auto_outer => Some(Arc::new(bodies)),
+        _ => None,
+    };
+    Ok(Plan {
+        outer,
+        outer_bodies,
+        start,
+    })
 }
 
 impl std::str::FromStr for Sets {
@@ -296,6 +332,74 @@ pub struct Stage {
     pub curvature_floor: f64,
 }
 
+/// Where the first solve starts when [`SolveOptions::initial_guess`] is
+/// not given: the straight line from start to goal at one of two timings.
+///
+/// ```
+/// use mott_trajopt::solve::Start;
+/// assert_eq!("fastest".parse::<Start>(), Ok(Start::FastestTiming));
+/// assert_eq!("line".parse::<Start>(), Ok(Start::StraightLine));
+/// assert_eq!("auto".parse::<Start>(), Ok(Start::Auto));
+/// assert!("curve".parse::<Start>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Start {
+    /// [`Start::FastestTiming`] when an endpoint is *narrow*, some pair's
+    /// outer sets closer than [`SafeSettings::initial_margin`] at the start
+    /// or at the goal (the bodies are there within the smoothing's
+    /// inflation of each other, as the book in the bookshelf's slot);
+    /// [`Start::StraightLine`] otherwise (the default). Measured on the
+    /// bookshelf (`docs/trajectory.md`, "The start"): the straight line's
+    /// timing reaches the slot in its last knots, and every method's first
+    /// solve lifts the book over the bookend too late; from the fastest
+    /// timing `mott` with outer sets is certified by its first solve at
+    /// every knot count from 20 to 35 (39-57 iterations, against 181-2651
+    /// in 5-21 solves from the line), `mott-bilevel` in 116 iterations
+    /// against 268 and `dcol` in 305 against 2643. On the scenes without a
+    /// narrow endpoint the line stays: from the fastest timing the drone
+    /// takes 241 iterations in 4 solves against 82 in 2.
+    #[default]
+    Auto,
+    /// The paper's: knot `t` at fraction `t / (T - 1)` of the line
+    /// ([`Scene::straight_line`]).
+    StraightLine,
+    /// The same line at the fastest timing the velocity limits allow, the
+    /// goal held once reached ([`Scene::fastest_straight_line`]).
+    FastestTiming,
+}
+
+impl Start {
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Start::Auto => "auto",
+            Start::StraightLine => "line",
+            Start::FastestTiming => "fastest",
+        }
+    }
+
+    /// The start of a solve of `scene` with `options` (never `Auto`).
+    pub fn resolve(self, scene: &Scene, options: &SolveOptions) -> Result<Start, TrajoptError> {
+        let options = SolveOptions {
+            start: self,
+            ..options.clone()
+        };
+        Ok(plan(scene, &options)?.start)
+    }
+}
+
+impl std::str::FromStr for Start {
+    type Err = String;
+
+    /// `line` or `fastest`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        [Start::Auto, Start::StraightLine, Start::FastestTiming]
+            .into_iter()
+            .find(|s| s.name() == text)
+            .ok_or_else(|| format!("unknown start `{text}` (expected auto, line or fastest)"))
+    }
+}
+
 /// The default initial barrier parameter of the cold solves of `mott` and
 /// `mott-bilevel` ([`SolveOptions::cold_mu`]). At 0.1 the first solve of
 /// the drone spent 34 of its 52 iterations at that barrier parameter,
@@ -326,6 +430,8 @@ pub struct SolveOptions {
     /// The start: one configuration per knot (`None`: the straight line
     /// from start to goal, the paper's convention).
     pub initial_guess: Option<Vec<Vec<f64>>>,
+    /// The start when `initial_guess` is `None` ([`Start`]).
+    pub start: Start,
     /// Continuation stages solved before the scene's own bodies (`None`:
     /// [`default_continuation`] of the method).
     pub continuation: Option<Vec<Stage>>,
@@ -383,6 +489,7 @@ impl Default for SolveOptions {
             sets: Sets::Auto,
             elastic: Some(1e3),
             initial_guess: None,
+            start: Start::default(),
             continuation: None,
             // Stop at an acceptable point after 15 iterations without
             // progress to `tol`: the minimum-scaling baseline is not

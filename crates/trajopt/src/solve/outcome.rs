@@ -287,6 +287,7 @@ pub(super) fn outcome(
         smoothing: scene.smoothing.name().into(),
         safe: options.safe,
         outer_sets: outer,
+        start: String::new(),
         active_distance,
         success,
         status: result.solution_result().to_string(),
