@@ -29,7 +29,7 @@ enum Command {
     Fk(commands::fk::Args),
     /// Draw a saved result: filmstrip.png, convergence.png, viewer.html.
     Render(commands::render::Args),
-    /// Seeded variants of the drone and dual-arm scenes: success rate, clearance, times.
+    /// Seeded variants of the freebody, bookshelf, drone and dual-arm scenes: success rate, clearance, times.
     Sweep(commands::sweep::Args),
 }
 

@@ -72,6 +72,7 @@ fn usage_errors_exit_with_2() {
         &["sweep", "--drone", "1", "--active-distance", "near"][..],
         &["solve", "freebody", "--sets", "both"][..],
         &["solve", "freebody", "--outer", "--sets", "inner"][..],
+        &["solve", "freebody", "--start", "curve"][..],
     ] {
         let o = mott(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -230,6 +231,14 @@ fn other_commands_on_bad_input() {
         &["--shift must be >= 0, got -0.1"],
     );
     fails_with(
+        &["sweep", "--book-shift", "-0.1"],
+        &["--book-shift must be >= 0, got -0.1"],
+    );
+    fails_with(
+        &["sweep", "--book-yaw", "inf"],
+        &["--book-yaw must be >= 0, got inf"],
+    );
+    fails_with(
         &["bench", "freebody", "--runs", "0"],
         &["--runs must be at least 1"],
     );
@@ -237,6 +246,8 @@ fn other_commands_on_bad_input() {
     let o = mott(&[
         "sweep",
         "--freebody",
+        "0",
+        "--bookshelf",
         "0",
         "--drone",
         "0",
@@ -323,6 +334,21 @@ fn the_report_names_the_sets_used() {
     assert_eq!(inner["outer_sets"], serde_json::json!(false));
     assert_eq!(auto["trajectory"], outer["trajectory"]);
     assert_ne!(auto["trajectory"], inner["trajectory"]);
+}
+
+#[test]
+fn the_report_names_the_start_used() {
+    // freebody has no narrow endpoint: `auto` (the default) starts from
+    // the straight line; `fastest` from its fastest timing, another path
+    // to the same certified kind of answer.
+    let auto = solved_report(&["solve", "freebody", "--json"]);
+    let line = solved_report(&["solve", "freebody", "--json", "--start", "line"]);
+    let fastest = solved_report(&["solve", "freebody", "--json", "--start", "fastest"]);
+    assert_eq!(auto["start"], serde_json::json!("line"));
+    assert_eq!(line["start"], serde_json::json!("line"));
+    assert_eq!(fastest["start"], serde_json::json!("fastest"));
+    assert_eq!(auto["trajectory"], line["trajectory"]);
+    assert_ne!(auto["iterations"], fastest["iterations"]);
 }
 
 #[test]

@@ -2,8 +2,8 @@
 //! variants solved in safe mode with the default method.
 //!
 //! ```text
-//! mott sweep [--freebody K] [--drone N] [--dual-arm M] [--seed S] [--radius R]
-//!            [--shift F] [--joint-spread D]
+//! mott sweep [--freebody K] [--bookshelf B] [--drone N] [--dual-arm M] [--seed S]
+//!            [--radius R] [--shift F] [--book-shift F] [--book-yaw Y] [--joint-spread D]
 //!            [--json] [--quiet] [--save-failures DIR] [--sequential]
 //!            [--active-distance D|all|auto] [--active-start-only]
 //!            [--no-crossing-subknots]
@@ -15,6 +15,12 @@
 //!   vector of length at most `F` (default 0.15 m, uniform in the ball):
 //!   two free bodies crossing, where the safe mode's crossing sub-knots
 //!   apply (`SafeSettings::crossing_subknots`).
+//! - `--bookshelf B` (default 20): variants of the bundled bookshelf
+//!   scene, the book's start position moved by a random vector of length
+//!   at most `--book-shift` (default 0.1 m, uniform in the ball) and its
+//!   start yaw by a random amount in `[-Y, Y]` (`--book-yaw`, default 0.3
+//!   rad): the book still goes into the slot between the bookends, whose
+//!   goal is a narrow endpoint (`mott_trajopt::Start::Auto`).
 //! - `--drone N` (default 100): variants of the bundled drone scene, each
 //!   obstacle moved by a random vector of length at most `R` (default
 //!   0.3 m, uniform in the ball).
@@ -56,6 +62,10 @@ pub struct Args {
     /// Number of freebody-scene variants (starts and goals moved).
     #[arg(long, default_value_t = 20)]
     pub freebody: usize,
+    /// Number of bookshelf-scene variants (the book's start moved and
+    /// turned).
+    #[arg(long, default_value_t = 20)]
+    pub bookshelf: usize,
     /// Number of drone-scene variants (obstacles moved).
     #[arg(long, default_value_t = 100)]
     pub drone: usize,
@@ -71,6 +81,13 @@ pub struct Args {
     /// Largest displacement of a start or a goal of a freebody variant (m).
     #[arg(long, default_value_t = 0.15, allow_hyphen_values = true)]
     pub shift: f64,
+    /// Largest displacement of the book's start position in a bookshelf
+    /// variant (m).
+    #[arg(long = "book-shift", default_value_t = 0.1, allow_hyphen_values = true)]
+    pub book_shift: f64,
+    /// Largest change of the book's start yaw in a bookshelf variant (rad).
+    #[arg(long = "book-yaw", default_value_t = 0.3, allow_hyphen_values = true)]
+    pub book_yaw: f64,
     /// Largest change of a goal joint value of a dual-arm variant (rad).
     #[arg(
         long = "joint-spread",
@@ -147,7 +164,7 @@ impl Rng {
 /// One solved (or failed) variant.
 #[derive(Debug, Clone, Serialize)]
 pub struct VariantResult {
-    /// `freebody`, `drone` or `dual_arm`.
+    /// `freebody`, `bookshelf`, `drone` or `dual_arm`.
     pub family: &'static str,
     /// Index in the family.
     pub index: usize,
@@ -178,7 +195,7 @@ pub struct VariantResult {
 /// A family's figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// `freebody`, `drone` or `dual_arm`.
+    /// `freebody`, `bookshelf`, `drone` or `dual_arm`.
     pub family: &'static str,
     /// Variants asked for.
     pub variants: usize,
@@ -231,6 +248,7 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
     let salt = match family {
         "drone" => 1,
         "dual_arm" => 2,
+        "bookshelf" => 4,
         _ => 3,
     };
     let mut rng = Rng::for_variant(args.seed, salt, index);
@@ -259,6 +277,20 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
                     }
                     changes.push((format!("{name}.{end}"), d.to_vec()));
                 }
+            }
+        } else if family == "bookshelf" {
+            for body in &mut file.bodies {
+                let Some(q) = body.start.as_mut() else {
+                    continue;
+                };
+                let d = ball(&mut rng, args.book_shift);
+                for k in 0..3 {
+                    q[k] += d[k];
+                }
+                let yaw = rng.symmetric() * args.book_yaw;
+                q[5] += yaw;
+                changes.push((format!("{}.start", body.name), d.to_vec()));
+                changes.push((format!("{}.start.yaw", body.name), vec![yaw]));
             }
         } else if family == "drone" {
             for body in &mut file.bodies {
@@ -448,11 +480,18 @@ pub fn run(args: Args) -> CmdResult {
     if !(args.shift.is_finite() && args.shift >= 0.0) {
         return Err(format!("--shift must be >= 0, got {}", args.shift).into());
     }
+    if !(args.book_shift.is_finite() && args.book_shift >= 0.0) {
+        return Err(format!("--book-shift must be >= 0, got {}", args.book_shift).into());
+    }
+    if !(args.book_yaw.is_finite() && args.book_yaw >= 0.0) {
+        return Err(format!("--book-yaw must be >= 0, got {}", args.book_yaw).into());
+    }
     if !(args.joint_spread.is_finite() && args.joint_spread >= 0.0) {
         return Err(format!("--joint-spread must be >= 0, got {}", args.joint_spread).into());
     }
-    let families: [(&'static str, usize); 3] = [
+    let families: [(&'static str, usize); 4] = [
         ("freebody", args.freebody),
+        ("bookshelf", args.bookshelf),
         ("drone", args.drone),
         ("dual_arm", args.dual_arm),
     ];
@@ -491,6 +530,8 @@ pub fn run(args: Args) -> CmdResult {
             "seed": args.seed,
             "radius_m": args.radius,
             "shift_m": args.shift,
+            "book_shift_m": args.book_shift,
+            "book_yaw_rad": args.book_yaw,
             "joint_spread_rad": args.joint_spread,
             "summaries": summaries,
             "variants": all,
@@ -499,9 +540,11 @@ pub fn run(args: Args) -> CmdResult {
         return Ok(());
     }
     outln!(
-        "mott sweep: seed {}, freebody starts and goals moved <= {} m, drone obstacles moved <= {} m, dual-arm goal joints moved <= {} rad; safe mode, method mott",
+        "mott sweep: seed {}, freebody starts and goals moved <= {} m, the book's start moved <= {} m and turned <= {} rad, drone obstacles moved <= {} m, dual-arm goal joints moved <= {} rad; safe mode, method mott",
         args.seed,
         args.shift,
+        args.book_shift,
+        args.book_yaw,
         args.radius,
         args.joint_spread
     );
@@ -581,11 +624,14 @@ mod tests {
     fn args(seed: u64) -> Args {
         Args {
             freebody: 0,
+            bookshelf: 0,
             drone: 0,
             dual_arm: 0,
             seed,
             radius: 0.3,
             shift: 0.15,
+            book_shift: 0.1,
+            book_yaw: 0.3,
             joint_spread: 0.15,
             json: false,
             quiet: true,
@@ -603,7 +649,7 @@ mod tests {
     /// What `--save-failures` writes loads again as the same scene.
     #[test]
     fn a_saved_variant_loads_as_the_same_scene() {
-        for family in ["freebody", "drone", "dual_arm"] {
+        for family in ["freebody", "bookshelf", "drone", "dual_arm"] {
             let (drawn, _, _) = draw_variant(family, 3, &args(5)).unwrap();
             let (scene, file) = drawn.expect("a valid draw");
             let text = serde_json::to_string_pretty(&file).unwrap();
@@ -632,7 +678,7 @@ mod tests {
     /// valid scenes (the loader checked start and goal); no solve here.
     #[test]
     fn variants_are_seeded_bounded_and_valid() {
-        for family in ["freebody", "drone", "dual_arm"] {
+        for family in ["freebody", "bookshelf", "drone", "dual_arm"] {
             for index in 0..4 {
                 let (a, changes, _) = draw_variant(family, index, &args(5)).unwrap();
                 let (b, again, _) = draw_variant(family, index, &args(5)).unwrap();
@@ -644,7 +690,11 @@ mod tests {
                 assert_ne!(changes, other, "{family} {index}: the seed does not matter");
                 for (name, d) in &changes {
                     let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    let bound = if family == "drone" { 0.3 } else { 0.15 };
+                    let bound = match (family, name.ends_with(".yaw")) {
+                        ("drone", _) | ("bookshelf", true) => 0.3,
+                        ("bookshelf", false) => 0.1,
+                        _ => 0.15,
+                    };
                     assert!(norm > 0.0, "{family} {index}: {name} not moved");
                     assert!(
                         norm <= bound + 1e-12,
@@ -653,6 +703,7 @@ mod tests {
                 }
                 let moved = match family {
                     "freebody" => 4,
+                    "bookshelf" => 2,
                     "drone" => 5,
                     _ => 14,
                 };

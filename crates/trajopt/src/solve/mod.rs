@@ -23,7 +23,7 @@
 //! and then only the segments need repairs. The safe mode keeps a margin
 //! `m[p][t]` on the offset of every pair at every knot and iterates:
 //!
-//! 1. solve (round 0 from the straight line with elastic offsets; later
+//! 1. solve (round 0 from the start, [`Start`], with elastic offsets; later
 //!    rounds with the offsets hard, warm-started from the previous round:
 //!    its variables and its multipliers, also when sub-knots were added,
 //!    since the old program is a prefix of the new one);
@@ -69,10 +69,17 @@
 //! solve is done again from the start with them. The verification is the
 //! same, so is the certificate.
 //!
+//! **The start** ([`SolveOptions::start`], [`Start::Auto`] by default):
+//! the straight line from start to goal, or, at a *narrow endpoint* (some
+//! pair's outer sets closer than [`SafeSettings::initial_margin`] at the
+//! start or the goal), the same line at its fastest timing
+//! ([`crate::scene::Scene::fastest_straight_line`]).
+//!
 //! **Outer sets** ([`SolveOptions::sets`], [`Sets::Auto`] by default): for
 //! `mott` with the auxiliary unknowns in safe mode, the smoothed sets
 //! contain the polytopes when every pair's outer sets are at least
-//! [`SafeSettings::initial_margin`] apart at the start and the goal. Step 3
+//! [`SafeSettings::initial_margin`] apart at the start and the goal, or
+//! when the first solve starts at the fastest timing. Step 3
 //! then raises no knot margins (a knot with `phi >= margin` is clear), and
 //! adds sub-knots where segments are not certified.
 //!
@@ -88,7 +95,7 @@
 //! too, the last round that solved is returned with its verification. The
 //! first solve with the scene's bodies starts from the continuation's
 //! trajectory and multipliers; if it fails, it is solved once more from the
-//! user's start (the initial guess or the straight line).
+//! user's start (the initial guess or the [`Start`]).
 //!
 //! **Retries** (safe mode, [`SolveOptions::retry_without_continuation`]),
 //! each only when every attempt before it failed:

@@ -171,10 +171,10 @@ impl Default for SafeSettings {
 /// sub-knots). Outer sets contain the polytope: `phi >= 0` keeps the exact
 /// polytopes apart at the knots whatever the configuration, and only the
 /// segments need repairs (dual_arm: 22-31 sub-knots), at the price of
-/// thicker bodies, which can close a narrow passage (the bookshelf's slot,
-/// 2 cm each side of the book: `Sets::Outer` does not solve it, and
-/// `Sets::Auto` keeps inner sets there because the book's and the shelf's
-/// outer sets overlap at the goal).
+/// thicker bodies, which can close a narrow passage. At the bookshelf's
+/// goal (2 cm each side of the book) the book's and the shelf's outer sets
+/// overlap, and from the straight line `Sets::Outer` does not solve it;
+/// from the fastest timing ([`Start`]) it does, in one solve.
 ///
 /// ```
 /// use mott_trajopt::solve::Sets;
@@ -191,8 +191,10 @@ pub enum Sets {
     /// Outer for `mott` with the auxiliary unknowns
     /// ([`SolveOptions::auxiliary_unknowns`]) in safe mode when every
     /// pair's outer sets are at least [`SafeSettings::initial_margin`]
-    /// apart at the start and at the goal; inner otherwise, and for the
-    /// other methods and configurations (the default). If the solve with
+    /// apart at the start and at the goal, or, where they are not (a narrow
+    /// endpoint), when the first solve starts at the fastest timing
+    /// ([`Start`]); inner otherwise, and for the other methods and
+    /// configurations (the default). If the solve with
     /// outer sets fails, it is solved again with inner ones. Measured
     /// (2026-12-15): `mott` takes 101 iterations in 3 solves on dual_arm
     /// against 128 in 4, the sweep's dual-arm family half the time;
@@ -391,7 +393,7 @@ impl Start {
 impl std::str::FromStr for Start {
     type Err = String;
 
-    /// `line` or `fastest`.
+    /// `auto`, `line` or `fastest`.
     fn from_str(text: &str) -> Result<Self, String> {
         [Start::Auto, Start::StraightLine, Start::FastestTiming]
             .into_iter()
@@ -428,7 +430,8 @@ pub struct SolveOptions {
     /// round (see [`crate::problem`]); `None` for hard bounds.
     pub elastic: Option<f64>,
     /// The start: one configuration per knot (`None`: the straight line
-    /// from start to goal, the paper's convention).
+    /// from start to goal, the paper's convention, at the timing `start`
+    /// chooses).
     pub initial_guess: Option<Vec<Vec<f64>>>,
     /// The start when `initial_guess` is `None` ([`Start`]).
     pub start: Start,
