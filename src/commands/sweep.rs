@@ -242,6 +242,21 @@ type Draw = (
     Vec<String>,
 );
 
+/// Moves the position (the first three entries) of `q` by a random vector
+/// uniform in the ball of radius `r`; returns the vector.
+fn shift(rng: &mut Rng, q: &mut [f64], r: f64) -> Vec<f64> {
+    let d = loop {
+        let d = [rng.symmetric(), rng.symmetric(), rng.symmetric()];
+        if d.iter().map(|v| v * v).sum::<f64>() <= 1.0 {
+            break d.map(|v| v * r);
+        }
+    };
+    for (q, d) in q.iter_mut().zip(d) {
+        *q += d;
+    }
+    d.to_vec()
+}
+
 fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw, String> {
     let text = mott::bundled::scene(family).ok_or_else(|| format!("no bundled {family}"))?;
     let base = SceneFile::parse(text, family).map_err(|e| e.to_string())?;
@@ -252,13 +267,6 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
         _ => 3,
     };
     let mut rng = Rng::for_variant(args.seed, salt, index);
-    // Uniform in the ball of radius `r`.
-    let ball = |rng: &mut Rng, r: f64| loop {
-        let d = [rng.symmetric(), rng.symmetric(), rng.symmetric()];
-        if d.iter().map(|v| v * v).sum::<f64>() <= 1.0 {
-            break d.map(|v| v * r);
-        }
-    };
     let loader = super::scenes::loader();
     let mut refused = Vec::new();
     for _ in 0..MAX_DRAWS {
@@ -271,11 +279,8 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
                     let Some(q) = q.as_mut() else {
                         continue;
                     };
-                    let d = ball(&mut rng, args.shift);
-                    for k in 0..3 {
-                        q[k] += d[k];
-                    }
-                    changes.push((format!("{name}.{end}"), d.to_vec()));
+                    let d = shift(&mut rng, q, args.shift);
+                    changes.push((format!("{name}.{end}"), d));
                 }
             }
         } else if family == "bookshelf" {
@@ -283,13 +288,10 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
                 let Some(q) = body.start.as_mut() else {
                     continue;
                 };
-                let d = ball(&mut rng, args.book_shift);
-                for k in 0..3 {
-                    q[k] += d[k];
-                }
+                let d = shift(&mut rng, q, args.book_shift);
                 let yaw = rng.symmetric() * args.book_yaw;
                 q[5] += yaw;
-                changes.push((format!("{}.start", body.name), d.to_vec()));
+                changes.push((format!("{}.start", body.name), d));
                 changes.push((format!("{}.start.yaw", body.name), vec![yaw]));
             }
         } else if family == "drone" {
@@ -297,11 +299,8 @@ fn draw_variant(family: &'static str, index: usize, args: &Args) -> Result<Draw,
                 let Some(pose) = body.pose.as_mut() else {
                     continue;
                 };
-                let d = ball(&mut rng, args.radius);
-                for k in 0..3 {
-                    pose[k] += d[k];
-                }
-                changes.push((body.name.clone(), d.to_vec()));
+                let d = shift(&mut rng, pose, args.radius);
+                changes.push((body.name.clone(), d));
             }
         } else {
             for robot in &mut file.robots {
