@@ -1205,7 +1205,8 @@ mod tests {
             .unwrap();
         assert!(warm.phi < -0.05, "{}", warm.phi);
         let kept = larger_offset(&solver, ba, &poses[a], bb, &poses[b], spurious.unknowns).unwrap();
-        // Outer sets: at most the exact distance, and near it on flat faces.
+        // Outer sets contain the polytopes: positive, at most the exact
+        // distance.
         assert!(
             kept.phi > 0.0 && kept.phi <= exact.phi + 1e-9,
             "{}",
