@@ -243,6 +243,38 @@ pub fn cold_mott_query(
     }
 }
 
+/// The query warm-started from the unknowns `z0` that keeps the larger
+/// offset of that query ([`MottSolver::solve_from_unknowns`]) and the cold
+/// one from the exact polytopes' witness normal ([`cold_mott_query`]),
+/// the warm one when the two agree to rounding (either alone when the
+/// other fails; the warm one's error when both do). The fallback of the
+/// MOTT evaluators when Newton's method from a prediction fails.
+///
+/// The MOTT offset is the largest stationary value of the separating
+/// function, and a warm-started query can end at a smaller one: the
+/// spurious `phi = -(gap + widths)` of [`mott_query`].
+pub(crate) fn larger_offset(
+    solver: &MottSolver,
+    ba: &CollisionBody,
+    pa: &Pose,
+    bb: &CollisionBody,
+    pb: &Pose,
+    z0: mott_geometry::mott::FullUnknowns,
+) -> mott_geometry::Result<MottSolution> {
+    let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
+    let warm = solver.solve_from_unknowns(sa, pa, sb, pb, z0);
+    let exact = polytope_distance(ba.polytope(), pa, bb.polytope(), pb).ok();
+    let cold = cold_mott_query(solver, ba, pa, bb, pb, exact.as_ref());
+    // The same stationary point from both starts differs by rounding: keep
+    // the warm one unless the cold one is larger beyond that.
+    let same = 1e-8 * (sa.size() + sb.size());
+    match (warm, cold) {
+        (Ok(w), Ok(c)) => Ok(if c.phi > w.phi + same { c } else { w }),
+        (Ok(s), Err(_)) | (Err(_), Ok(s)) => Ok(s),
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
 /// Which direction field the constraints use (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DirectionField {
@@ -495,5 +527,57 @@ mod tests {
             }
         }
         assert_eq!(checked, 2 * 5 * 2 * 3 * 9 * 2);
+    }
+
+    /// The auxiliary solve's fallback keeps the true offset when the
+    /// warm-started query sits on the spurious one: the book 2 cm from a
+    /// bookend at the bookshelf's goal, warm-started from the solution of
+    /// the centre-line start (the bodies touching "from the other side").
+    #[test]
+    fn the_fallback_keeps_the_larger_offset() {
+        let text = include_str!("../../../scenes/bookshelf.json");
+        let scene = crate::scene::SceneLoader::new()
+            .load_str(text, "bookshelf.json", None)
+            .unwrap();
+        let bodies = crate::problem::collision_bodies(&scene, 0.1, true).unwrap();
+        let poses = scene.body_poses(&scene.goal).unwrap();
+        let index = |name: &str| bodies.iter().position(|b| b.name == name).unwrap();
+        let (a, b) = (index("book"), index("bookend_left"));
+        let (ba, bb) = (&bodies[a], &bodies[b]);
+        let solver = MottSolver::default();
+        let spurious = solver
+            .solve(
+                ba.shape.as_ref(),
+                &poses[a],
+                bb.shape.as_ref(),
+                &poses[b],
+                None,
+            )
+            .unwrap();
+        let exact = polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b]).unwrap();
+        assert!((exact.phi - 0.02).abs() < 1e-9, "{}", exact.phi);
+        assert!(spurious.phi < -0.05, "{}", spurious.phi);
+        // The warm-started query alone stays there.
+        let warm = solver
+            .solve_from_unknowns(
+                ba.shape.as_ref(),
+                &poses[a],
+                bb.shape.as_ref(),
+                &poses[b],
+                spurious.unknowns,
+            )
+            .unwrap();
+        assert!(warm.phi < -0.05, "{}", warm.phi);
+        let kept = larger_offset(&solver, ba, &poses[a], bb, &poses[b], spurious.unknowns).unwrap();
+        // Outer sets contain the polytopes: positive, at most the exact
+        // distance.
+        assert!(
+            kept.phi > 0.0 && kept.phi <= exact.phi + 1e-9,
+            "{}",
+            kept.phi
+        );
+        // Warm-started from the true solution, the warm one is kept.
+        let again = larger_offset(&solver, ba, &poses[a], bb, &poses[b], kept.unknowns).unwrap();
+        assert_eq!(again.phi, kept.phi);
     }
 }

@@ -197,37 +197,6 @@ fn moving_vars(model: &Model, link: LinkId) -> Vec<usize> {
     v
 }
 
-/// The fallback of [`KnotMott`]'s auxiliary solve at poses `pa`, `pb`:
-/// the larger offset of the query warm-started from `z0` and the cold
-/// query from the exact polytopes' witness normal, the warm one when the
-/// two agree to rounding (either alone when the other fails; an error
-/// naming the pair when both do).
-fn larger_offset(
-    solver: &mott_geometry::MottSolver,
-    ba: &CollisionBody,
-    pa: &mott_geometry::Pose,
-    bb: &CollisionBody,
-    pb: &mott_geometry::Pose,
-    z0: FullUnknowns,
-) -> Result<mott_geometry::MottSolution, EvalError> {
-    let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
-    let warm = solver.solve_from_unknowns(sa, pa, sb, pb, z0);
-    let exact = mott_geometry::polytope_distance(ba.polytope(), pa, bb.polytope(), pb).ok();
-    let cold = crate::bodies::cold_mott_query(solver, ba, pa, bb, pb, exact.as_ref());
-    // The same stationary point from both starts differs by rounding: keep
-    // the warm one unless the cold one is larger beyond that.
-    let same =
-        1e-8 * (mott_geometry::SmoothConvex::size(sa) + mott_geometry::SmoothConvex::size(sb));
-    match (warm, cold) {
-        (Ok(w), Ok(c)) => Ok(if c.phi > w.phi + same { c } else { w }),
-        (Ok(s), Err(_)) | (Err(_), Ok(s)) => Ok(s),
-        (Err(e), Err(_)) => Err(EvalError::new(format!(
-            "MOTT unknowns of `{}`-`{}`: {e}",
-            ba.name, bb.name
-        ))),
-    }
-}
-
 impl KnotMott {
     /// The evaluator for `pairs` (indices into `bodies`).
     pub fn new(
@@ -712,7 +681,12 @@ impl Evaluator for KnotMott {
             let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
             let (solved, jz) = match solver.refine_with_jacobian(sa, &pa, sb, &pb, z0) {
                 Some((s, jz)) => (s, Some(jz)),
-                None => (larger_offset(&solver, ba, &pa, bb, &pb, z0)?, None),
+                None => (
+                    crate::bodies::larger_offset(&solver, ba, &pa, bb, &pb, z0).map_err(|e| {
+                        EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
+                    })?,
+                    None,
+                ),
             };
             let off = self.unknowns_offset(p);
             let z: [f64; 12] = solved.unknowns.to_vector().into();
@@ -1156,64 +1130,4 @@ impl KnotMott {
 
 fn map_err<T>(r: mott_kinematics::Result<T>) -> Result<T, EvalError> {
     r.map_err(|e| EvalError::new(e.to_string()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::SceneLoader;
-
-    /// The auxiliary solve's fallback keeps the true offset when the
-    /// warm-started query sits on the spurious one: the book 2 cm from a
-    /// bookend at the bookshelf's goal, warm-started from the solution of
-    /// the centre-line start (the bodies touching "from the other side").
-    #[test]
-    fn the_fallback_keeps_the_larger_offset() {
-        let text = include_str!("../../../scenes/bookshelf.json");
-        let scene = SceneLoader::new()
-            .load_str(text, "bookshelf.json", None)
-            .unwrap();
-        let bodies = crate::problem::collision_bodies(&scene, 0.1, true).unwrap();
-        let poses = scene.body_poses(&scene.goal).unwrap();
-        let index = |name: &str| bodies.iter().position(|b| b.name == name).unwrap();
-        let (a, b) = (index("book"), index("bookend_left"));
-        let (ba, bb) = (&bodies[a], &bodies[b]);
-        let solver = mott_geometry::MottSolver::default();
-        let spurious = solver
-            .solve(
-                ba.shape.as_ref(),
-                &poses[a],
-                bb.shape.as_ref(),
-                &poses[b],
-                None,
-            )
-            .unwrap();
-        let exact =
-            mott_geometry::polytope_distance(ba.polytope(), &poses[a], bb.polytope(), &poses[b])
-                .unwrap();
-        assert!((exact.phi - 0.02).abs() < 1e-9, "{}", exact.phi);
-        assert!(spurious.phi < -0.05, "{}", spurious.phi);
-        // The warm-started query alone stays there.
-        let warm = solver
-            .solve_from_unknowns(
-                ba.shape.as_ref(),
-                &poses[a],
-                bb.shape.as_ref(),
-                &poses[b],
-                spurious.unknowns,
-            )
-            .unwrap();
-        assert!(warm.phi < -0.05, "{}", warm.phi);
-        let kept = larger_offset(&solver, ba, &poses[a], bb, &poses[b], spurious.unknowns).unwrap();
-        // Outer sets contain the polytopes: positive, at most the exact
-        // distance.
-        assert!(
-            kept.phi > 0.0 && kept.phi <= exact.phi + 1e-9,
-            "{}",
-            kept.phi
-        );
-        // Warm-started from the true solution, the warm one is kept.
-        let again = larger_offset(&solver, ba, &poses[a], bb, &poses[b], kept.unknowns).unwrap();
-        assert_eq!(again.phi, kept.phi);
-    }
 }
