@@ -222,7 +222,7 @@ impl Sets {
 pub(super) struct Plan {
     /// Outer sets.
     pub(super) outer: bool,
-    /// The scene's outer bodies, when `outer` and already built.
+    /// The scene's outer bodies, when `outer` and the check built them.
     pub(super) outer_bodies: Option<SceneBodies>,
     /// The start when the options give no initial guess (never `Auto`).
     pub(super) start: Start,
@@ -259,8 +259,9 @@ pub(super) fn plan(scene: &Scene, options: &SolveOptions) -> Result<Plan, Trajop
         Sets::Outer => true,
         Sets::Auto => auto_outer && (!is_narrow || fastest),
     };
+    // The check's bodies are the attempt's when it takes outer sets.
     let outer_bodies = match narrow {
-        Some((_, bodies)) if outer && auto_outer => Some(Arc::new(bodies)),
+        Some((_, bodies)) if outer => Some(Arc::new(bodies)),
         _ => None,
     };
     Ok(Plan {
