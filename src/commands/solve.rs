@@ -21,7 +21,8 @@ use super::CmdResult;
 use super::progress::Progress;
 use mott_geometry::Smoothing;
 use mott_trajopt::{
-    ActiveSet, Backend, Method, ProgressEvent, Sets, SolveOptions, SolveReport, Stage, Start, solve,
+    AcceptableStop, ActiveSet, Backend, Method, ProgressEvent, Sets, SolveOptions, SolveReport,
+    Stage, Start, solve,
 };
 use std::path::PathBuf;
 
@@ -143,6 +144,13 @@ pub struct SolveArgs {
     /// `mott-bilevel`, 0.1 for the other methods)
     #[arg(long, value_name = "MU")]
     pub cold_mu: Option<f64>,
+    /// When a solve of the interior-point backend that does not reach its
+    /// tolerance stops as acceptable: `N:CHANGE`, after N consecutive
+    /// acceptable iterates each changing the objective by at most CHANGE
+    /// (relative), or `ipopt` (15 iterates, no objective test). Default:
+    /// `5:1e-5` for `mott` and `mott-bilevel`, `ipopt` for the others
+    #[arg(long, value_name = "N:CHANGE|ipopt")]
+    pub acceptable_stop: Option<AcceptableStop>,
     /// The start of the first solve: `line` (the straight line from start
     /// to goal, knot t at t / (T - 1) of the way), `fastest` (the same line
     /// at the fastest timing the velocity limits allow, the goal held once
@@ -263,6 +271,7 @@ impl SolveArgs {
         options.safe_settings.active_fastest_timing = !self.active_start_only;
         options.safe_settings.crossing_subknots = !self.no_crossing_subknots;
         options.cold_mu = self.cold_mu;
+        options.acceptable = self.acceptable_stop;
         options.start = self.start;
         if !self.continuation.is_empty() {
             options.continuation = Some(if self.continuation == ["none"] {

@@ -234,12 +234,10 @@ impl MottSolver {
                 what: "MOTT query: non-finite pose or zero/non-finite initial direction".into(),
             });
         }
-        let a = a0.normalize();
-        if let Ok(z) = initial_guess(bi, pi, bj, pj, &a) {
-            if let Some(s) = self.newton(bi, pi, bj, pj, z) {
-                return Ok(s);
-            }
+        if let Some(s) = self.solve_along(bi, pi, bj, pj, a0) {
+            return Ok(s);
         }
+        let a = a0.normalize();
         // a second cheap start: the centre line
         let ci = pi.transform_point(&bi.interior_point());
         let cj = pj.transform_point(&bj.interior_point());
@@ -283,6 +281,33 @@ impl MottSolver {
             residual: res,
             fallback: true,
         })
+    }
+
+    /// The first start of [`MottSolver::solve_from_direction`] alone:
+    /// Newton from the support points along `a0` (toward `j`), `None` when
+    /// it does not converge or an input is not finite (no centre-line
+    /// start, no reference fallback). For callers that trust the
+    /// direction, such as the exact polytopes' witness normal, and have a
+    /// fallback of their own; where it converges it is bitwise the answer
+    /// of [`MottSolver::solve_from_direction`].
+    pub fn solve_along<A, B>(
+        &self,
+        bi: &A,
+        pi: &Pose,
+        bj: &B,
+        pj: &Pose,
+        a0: &Vector3<f64>,
+    ) -> Option<MottSolution>
+    where
+        A: SmoothConvex + ?Sized,
+        B: SmoothConvex + ?Sized,
+    {
+        let finite = pi.is_finite() && pj.is_finite() && a0.iter().all(|v| v.is_finite());
+        if !finite || a0.norm() == 0.0 {
+            return None;
+        }
+        let z = initial_guess(bi, pi, bj, pj, &a0.normalize()).ok()?;
+        self.newton(bi, pi, bj, pj, z)
     }
 
     /// Newton's method on the full-rank conditions from `z` alone (no

@@ -735,6 +735,7 @@ fn interior_point_rejects_bad_settings_and_first_order_bindings() {
         ("print_level", OptionValue::Int(9)),
         ("max_wall_time", OptionValue::Num(f64::NAN)),
         ("acceptable_tol", OptionValue::Str("tight".into())),
+        ("acceptable_obj_change_tol", OptionValue::Num(-1.0)),
     ] {
         let e = InteriorPointSolver::new()
             .with_option(name, value)

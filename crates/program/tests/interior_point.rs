@@ -262,3 +262,50 @@ fn random_starts_are_as_robust_as_ipopt() {
         "{ours_ok} against Ipopt's {ipopt_ok} of 360"
     );
 }
+
+/// `acceptable_obj_change_tol`: with `tol` out of reach the solve stops
+/// as acceptable after `acceptable_iter` acceptable iterations; with the
+/// objective-change test those iterations must also leave the objective
+/// (nearly) unchanged, so the stop comes no earlier, and at it the last
+/// `acceptable_iter` changes are within the tolerance.
+#[test]
+fn acceptable_stop_can_require_a_settled_objective() {
+    let p = conformance::hs071();
+    let settings = InteriorPointSettings {
+        tol: 1e-30,
+        acceptable_tol: 1e-2,
+        acceptable_iter: 3,
+        ..Default::default()
+    };
+    let solve = |change: f64| {
+        InteriorPointSolver::new()
+            .with_settings(InteriorPointSettings {
+                acceptable_obj_change_tol: change,
+                ..settings.clone()
+            })
+            .solve(&p.prog)
+            .unwrap()
+    };
+    let plain = solve(1e20);
+    let settled = solve(1e-12);
+    for r in [&plain, &settled] {
+        assert_eq!(r.solution_result(), SolutionResult::SolvedToAcceptableLevel);
+    }
+    let (n_plain, n_settled) = (plain.details().iterations, settled.details().iterations);
+    assert!(n_settled > n_plain, "{n_settled} against {n_plain}");
+    let log = &settled.details().iteration_log;
+    for w in log[log.len() - 4..].windows(2) {
+        let change = (w[1].objective - w[0].objective).abs() / w[1].objective.abs().max(1.0);
+        assert!(
+            change <= 1e-12,
+            "{change:e} at iteration {}",
+            w[1].iteration
+        );
+    }
+    // The default (Ipopt's 1e20) is no test: the same iterates.
+    let default = InteriorPointSolver::new()
+        .with_settings(settings)
+        .solve(&p.prog)
+        .unwrap();
+    assert_eq!(default.x(), plain.x());
+}

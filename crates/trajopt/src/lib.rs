@@ -64,7 +64,7 @@ pub use problem::SubKnot;
 pub use reduced_constraint::KnotMottReduced;
 pub use report::SolveReport;
 pub use solve::{
-    ActiveSet, Backend, ProgressEvent, SafeSettings, Sets, SolveOptions, SolveOutcome, Stage,
-    Start, curvature_stage, default_continuation, solve,
+    AcceptableStop, ActiveSet, Backend, ProgressEvent, SafeSettings, Sets, SolveOptions,
+    SolveOutcome, Stage, Start, curvature_stage, default_continuation, solve,
 };
 pub use verify::Verification;

@@ -682,7 +682,7 @@ impl Evaluator for KnotMott {
             let (solved, jz) = match solver.refine_with_jacobian(sa, &pa, sb, &pb, z0) {
                 Some((s, jz)) => (s, Some(jz)),
                 None => (
-                    crate::bodies::larger_offset(&solver, ba, &pa, bb, &pb, z0).map_err(|e| {
+                    crate::bodies::fallback_query(&solver, ba, &pa, bb, &pb, z0).map_err(|e| {
                         EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
                     })?,
                     None,

@@ -88,6 +88,9 @@ fn solvers(options: &SolveOptions) -> (Nlp, Option<Nlp>) {
         Backend::InteriorPoint => {
             let mut settings = options.interior_point.clone();
             settings.mu_init = options.cold_start_mu();
+            let stop = options.acceptable_stop();
+            settings.acceptable_iter = stop.iterations;
+            settings.acceptable_obj_change_tol = stop.objective_change;
             Nlp::Ip(InteriorPointSolver::new().with_settings(settings))
         }
         Backend::Ipopt => {

@@ -121,8 +121,8 @@ mod placement;
 mod repair;
 
 pub use options::{
-    ActiveSet, Backend, MOTT_COLD_MU, SafeSettings, Sets, SolveOptions, Stage, Start,
-    curvature_stage, default_continuation,
+    AcceptableStop, ActiveSet, Backend, MOTT_ACCEPTABLE_STOP, MOTT_COLD_MU, SafeSettings, Sets,
+    SolveOptions, Stage, Start, curvature_stage, default_continuation,
 };
 
 use crate::bodies::CollisionBody;

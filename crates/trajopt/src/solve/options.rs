@@ -410,6 +410,61 @@ impl std::str::FromStr for Start {
 /// iterations in all.
 pub const MOTT_COLD_MU: f64 = 0.3;
 
+/// When a solve of the interior-point backend that does not reach its
+/// tolerance stops as acceptable ([`SolveOptions::acceptable_stop`]): after
+/// `iterations` consecutive iterates within `acceptable_tol`, each of which
+/// changed the objective by at most `objective_change` relative to
+/// `max(1, |f|)` (the backend's `acceptable_iter` and
+/// `acceptable_obj_change_tol`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AcceptableStop {
+    /// Consecutive acceptable iterates (`acceptable_iter`).
+    pub iterations: usize,
+    /// Largest relative change of the objective from one acceptable
+    /// iterate to the next (`acceptable_obj_change_tol`; 1e20: no test).
+    pub objective_change: f64,
+}
+
+impl std::str::FromStr for AcceptableStop {
+    type Err = String;
+
+    /// `ITERATIONS:CHANGE`, e.g. `5:1e-5`, or `ipopt` for Ipopt's
+    /// default (`15:1e20`, no objective test).
+    fn from_str(text: &str) -> Result<Self, String> {
+        if text == "ipopt" {
+            return Ok(AcceptableStop {
+                iterations: 15,
+                objective_change: 1e20,
+            });
+        }
+        let parsed = text.split_once(':').and_then(|(n, c)| {
+            let stop = AcceptableStop {
+                iterations: n.parse().ok()?,
+                objective_change: c.parse().ok()?,
+            };
+            (stop.objective_change >= 0.0).then_some(stop)
+        });
+        parsed.ok_or_else(|| {
+            format!(
+                "expected `ITERATIONS:CHANGE` (a count and a non-negative relative change, e.g. `5:1e-5`) or `ipopt`, got `{text}`"
+            )
+        })
+    }
+}
+
+/// The acceptable stop of `mott` and `mott-bilevel` with the
+/// interior-point backend ([`SolveOptions::acceptable_stop`]): 5
+/// iterates whose objective changed by at most 1e-5 (relative). Ipopt's
+/// default, 15 iterates and no objective test, left the bookshelf's one
+/// solve 14 iterations at the barrier parameter's floor, the objective
+/// settled to 7 digits, the dual infeasibility falling by a few per cent
+/// an iteration under inertia corrections (docs/trajectory.md, "The
+/// acceptable stop").
+pub const MOTT_ACCEPTABLE_STOP: AcceptableStop = AcceptableStop {
+    iterations: 5,
+    objective_change: 1e-5,
+};
+
 /// Options of [`solve`](super::solve).
 #[derive(Debug, Clone)]
 pub struct SolveOptions {
@@ -480,6 +535,18 @@ pub struct SolveOptions {
     /// / 171 / 146; `dcol` with 0.3 fails the bookshelf, so it keeps 0.1
     /// (docs/trajectory.md, "The first barrier parameter").
     pub cold_mu: Option<f64>,
+    /// When a solve of the interior-point backend that does not reach its
+    /// tolerance stops as acceptable. `None` (the default):
+    /// [`MOTT_ACCEPTABLE_STOP`] for `mott` and `mott-bilevel`, the
+    /// backend's own settings in [`SolveOptions::interior_point`]
+    /// (`acceptable_iter`, `acceptable_obj_change_tol`: Ipopt's 15 and no
+    /// objective test) for the other methods
+    /// ([`SolveOptions::acceptable_stop`]). Measured: the bookshelf 42 ->
+    /// 36 iterations, the sweep's bookshelf family (seeds 1-6) 5086 -> 4597,
+    /// the other families within 1 %, all 960 variants certified; with it
+    /// `mott-literal` no longer solves freebody (3640 iterations, not
+    /// certified, against 3255 certified), hence not for it.
+    pub acceptable: Option<AcceptableStop>,
 }
 
 impl Default for SolveOptions {
@@ -533,6 +600,7 @@ impl Default for SolveOptions {
             retry_without_continuation: true,
             convexify: false,
             cold_mu: None,
+            acceptable: None,
         }
     }
 }
@@ -570,10 +638,34 @@ impl SolveOptions {
         }
     }
 
+    /// The acceptable stop of the interior-point backend's solves
+    /// ([`SolveOptions::acceptable`]).
+    pub fn acceptable_stop(&self) -> AcceptableStop {
+        match (self.acceptable, self.method) {
+            (Some(stop), _) => stop,
+            (None, Method::Mott | Method::MottBilevel) => MOTT_ACCEPTABLE_STOP,
+            (None, _) => AcceptableStop {
+                iterations: self.interior_point.acceptable_iter,
+                objective_change: self.interior_point.acceptable_obj_change_tol,
+            },
+        }
+    }
+
     /// Checks every option; the error names the bad one.
     pub fn validate(&self) -> Result<(), TrajoptError> {
         let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
         let ss = &self.safe_settings;
+        if let Some(stop) = self.acceptable {
+            if !(stop.objective_change >= 0.0) {
+                return bad(
+                    "acceptable",
+                    format!(
+                        "the objective change must be non-negative, got {}",
+                        stop.objective_change
+                    ),
+                );
+            }
+        }
         if let Some(mu) = self.cold_mu {
             if !(mu > 0.0 && mu.is_finite()) {
                 return bad("cold_mu", format!("must be positive and finite, got {mu}"));

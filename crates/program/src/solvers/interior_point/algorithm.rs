@@ -199,6 +199,9 @@ pub(super) struct Ipm<'a, 'p> {
     log: Vec<IterationInfo>,
     last_alpha: f64,
     acceptable_count: usize,
+    /// The objective (unscaled) at the previous iterate of the main loop,
+    /// for `acceptable_obj_change_tol`.
+    last_objective: Option<f64>,
     free_mode: bool,
     kkt_refs: Vec<f64>,
     fixed_mode_ref: f64,
@@ -355,6 +358,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             log: Vec::new(),
             last_alpha: f64::NAN,
             acceptable_count: 0,
+            last_objective: None,
             free_mode: set.mu_strategy == MuStrategy::Adaptive,
             kkt_refs: Vec::new(),
             fixed_mode_ref: f64::INFINITY,
@@ -759,7 +763,15 @@ impl<'a, 'p> Ipm<'a, 'p> {
             if e0 <= self.set.tol && unscaled_ok {
                 return Status::Solved;
             }
-            if e0 <= self.set.acceptable_tol && pr_unscaled <= 1e-2 && co / so <= 1e-2 {
+            let objective = self.f / so;
+            let change = self.last_objective.replace(objective).map_or(0.0, |last| {
+                (objective - last).abs() / objective.abs().max(1.0)
+            });
+            if e0 <= self.set.acceptable_tol
+                && pr_unscaled <= 1e-2
+                && co / so <= 1e-2
+                && change <= self.set.acceptable_obj_change_tol
+            {
                 self.acceptable_count += 1;
                 if self.acceptable_count >= self.set.acceptable_iter {
                     return Status::Acceptable;

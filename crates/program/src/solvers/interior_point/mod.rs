@@ -142,6 +142,11 @@ pub struct InteriorPointSettings {
     /// Consecutive acceptable iterations needed (`acceptable_iter`; 0
     /// disables the test).
     pub acceptable_iter: usize,
+    /// An iterate is acceptable only if the objective changed by at most
+    /// this since the previous iterate, relative to `max(1, |f|)`
+    /// (`acceptable_obj_change_tol`; Ipopt's default 1e20 turns the test
+    /// off).
+    pub acceptable_obj_change_tol: f64,
     /// Largest unscaled constraint violation at a solution
     /// (`constr_viol_tol`).
     pub constr_viol_tol: f64,
@@ -204,6 +209,7 @@ impl Default for InteriorPointSettings {
             tol: 1e-8,
             acceptable_tol: 1e-6,
             acceptable_iter: 15,
+            acceptable_obj_change_tol: 1e20,
             constr_viol_tol: 1e-6,
             dual_inf_tol: 1.0,
             compl_inf_tol: 1e-4,
@@ -246,6 +252,15 @@ impl InteriorPointSettings {
         };
         positive("tol", self.tol)?;
         positive("acceptable_tol", self.acceptable_tol)?;
+        if !(self.acceptable_obj_change_tol >= 0.0) {
+            return Err(bad(
+                "acceptable_obj_change_tol",
+                format!(
+                    "must be non-negative, got {}",
+                    self.acceptable_obj_change_tol
+                ),
+            ));
+        }
         positive("constr_viol_tol", self.constr_viol_tol)?;
         positive("dual_inf_tol", self.dual_inf_tol)?;
         positive("compl_inf_tol", self.compl_inf_tol)?;
@@ -311,6 +326,7 @@ impl InteriorPointSettings {
             "tol" => self.tol = num()?,
             "acceptable_tol" => self.acceptable_tol = num()?,
             "acceptable_iter" => self.acceptable_iter = int()?,
+            "acceptable_obj_change_tol" => self.acceptable_obj_change_tol = num()?,
             "constr_viol_tol" => self.constr_viol_tol = num()?,
             "dual_inf_tol" => self.dual_inf_tol = num()?,
             "compl_inf_tol" => self.compl_inf_tol = num()?,
