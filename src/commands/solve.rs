@@ -134,8 +134,8 @@ pub struct SolveArgs {
     /// collision constraint at a knot only where it is closer than D at the
     /// start or on the straight line at its fastest timing, or once a round
     /// brings it closer than D; `all`: every pair at every knot; `auto`
-    /// (the default): D = 0.1 in safe mode, `all` without it. The
-    /// verification still checks every pair.
+    /// (the default): the scene's `active_distance` (else D = 0.1) in safe
+    /// mode, `all` without it. The verification still checks every pair.
     #[arg(long, value_name = "D|all|auto", default_value = "auto")]
     pub active_distance: ActiveSet,
     /// The initial barrier parameter of the cold solves with the

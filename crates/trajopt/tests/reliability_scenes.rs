@@ -239,6 +239,7 @@ fn base_file() -> SceneFile {
             dlin: Some(0.3),
             dang: Some(0.5),
         },
+        active_distance: None,
         bodies: Vec::new(),
         robots: Vec::new(),
         groups: Groups::default(),
@@ -465,6 +466,11 @@ impl Gen<'_> {
                 Some(self.rng.range(0.5, 1.0))
             },
         };
+        f.active_distance = if self.bad() {
+            [Some(0.0), Some(-0.1), Some(f64::NAN)][self.rng.below(3)]
+        } else {
+            [None, Some(0.05)][self.rng.below(2)]
+        };
         let n = self.rng.below(5);
         f.bodies = (0..n).map(|k| self.body(k)).collect();
         if self.rng.chance(0.2) {
@@ -518,6 +524,7 @@ fn has_non_finite(f: &SceneFile) -> bool {
     };
     f.limits.dlin.is_some_and(|x| !x.is_finite())
         || f.limits.dang.is_some_and(|x| !x.is_finite())
+        || f.active_distance.is_some_and(|x| !x.is_finite())
         || f.bodies
             .iter()
             .any(|b| six(&b.pose) || six(&b.start) || six(&b.goal) || shape(&b.shape))

@@ -805,6 +805,15 @@ fn knots_rho_and_limits() {
     assert_msg(&err, &["limits.dlin", "needed by the coordinate `a.x`"]);
     let err = fails(|v| v["limits"] = json!({"dlin": 0.2}));
     assert_msg(&err, &["limits.dang", "`a.roll`"]);
+    let err = fails(|v| v["active_distance"] = json!(0.0));
+    assert_msg(&err, &["active_distance", "not a positive distance"]);
+    let err = fails(|v| v["active_distance"] = json!("near"));
+    assert!(matches!(err, SceneError::Schema { .. }), "{err}");
+    // A valid one is kept, and absent it is `None`.
+    let mut v = base();
+    assert_eq!(load_value(&v).unwrap().active_distance, None);
+    v["active_distance"] = json!(0.05);
+    assert_eq!(load_value(&v).unwrap().active_distance, Some(0.05));
     // with_knots and with_rho check again.
     let s = load_value(&base()).unwrap();
     assert!(matches!(

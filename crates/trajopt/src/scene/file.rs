@@ -61,6 +61,11 @@ pub struct SceneFile {
     pub smoothing: Option<SmoothingSpec>,
     /// Per-knot velocity limits.
     pub limits: LimitsSpec,
+    /// The safe mode's active-set distance for this scene (m, positive):
+    /// the distance of `--active-distance auto`
+    /// (`ActiveSet::Auto`); absent: `ActiveSet::AUTO_DISTANCE`, 0.1 m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub active_distance: Option<f64>,
     /// Free and static bodies.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,

@@ -422,6 +422,7 @@ impl Builder<'_> {
             knots: file.knots,
             rho: file.rho,
             smoothing: file.smoothing.map(Smoothing::from).unwrap_or_default(),
+            active_distance: file.active_distance,
             lower: model.lower_limits(),
             upper: model.upper_limits(),
             model,
@@ -482,6 +483,15 @@ impl Builder<'_> {
                 rho: file.rho,
                 max: super::MAX_RHO,
             });
+        }
+        if let Some(d) = file.active_distance {
+            self.finite(|| "active_distance".to_owned(), d)?;
+            if d <= 0.0 {
+                return Err(self.invalid(
+                    "active_distance",
+                    format!("{d} is not a positive distance (m)"),
+                ));
+            }
         }
         for (name, v) in [("dlin", file.limits.dlin), ("dang", file.limits.dang)] {
             if let Some(v) = v {

@@ -152,6 +152,12 @@ pub struct Scene {
     /// The smoothing of the polytopes: [`Smoothing::Paper`] unless the file
     /// says `"smoothing": "one-sided"`.
     pub smoothing: Smoothing,
+    /// The safe mode's active-set distance of `ActiveSet::Auto` for this
+    /// scene (m; `None`: [`ActiveSet::AUTO_DISTANCE`]), from the file's
+    /// `active_distance`.
+    ///
+    /// [`ActiveSet::AUTO_DISTANCE`]: crate::solve::ActiveSet::AUTO_DISTANCE
+    pub active_distance: Option<f64>,
     /// One forest: free bodies, robots, static bodies as links fixed to the
     /// world.
     pub model: Model,

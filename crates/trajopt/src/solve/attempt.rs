@@ -309,7 +309,7 @@ pub(super) fn attempt(
     let mut margins = vec![vec![base; t_len]; np];
     // The pairs constrained at each knot from the start (all, unless the
     // active set has a distance here); the repair adds the others.
-    let active_distance = ss.active_set.distance(options.safe);
+    let active_distance = ss.active_set.distance(options.safe, scene.active_distance);
     let mut fastest = FastestLine::new(scene);
     let active = active_pairs(scene, options, active_distance, &mut fastest)?;
     let (solver, hard_solver) = solvers(options);

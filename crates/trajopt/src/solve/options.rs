@@ -92,6 +92,10 @@ pub struct SafeSettings {
 /// assert_eq!("all".parse::<ActiveSet>(), Ok(ActiveSet::All));
 /// assert_eq!("0.05".parse::<ActiveSet>(), Ok(ActiveSet::Within(0.05)));
 /// assert!("-1".parse::<ActiveSet>().is_err());
+/// // `auto`: the scene's own distance, else 0.1 m, in safe mode only.
+/// assert_eq!(ActiveSet::Auto.distance(true, None), Some(0.1));
+/// assert_eq!(ActiveSet::Auto.distance(true, Some(0.05)), Some(0.05));
+/// assert_eq!(ActiveSet::Auto.distance(false, Some(0.05)), None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum ActiveSet {
@@ -99,8 +103,10 @@ pub enum ActiveSet {
     All,
     /// The pairs closer than this distance (m, positive and finite).
     Within(f64),
-    /// [`ActiveSet::Within`] [`ActiveSet::AUTO_DISTANCE`] in safe mode,
-    /// [`ActiveSet::All`] without it (the default). Measured: it halved
+    /// [`ActiveSet::Within`] the scene's distance
+    /// ([`Scene::active_distance`](crate::scene::Scene::active_distance),
+    /// else [`ActiveSet::AUTO_DISTANCE`]) in safe mode, [`ActiveSet::All`]
+    /// without it (the default). Measured: it halved
     /// dual_arm's time and cut the drone sweep's total time by 58 %; until
     /// the thirteenth session only scenes with at least 100 interior
     /// pair-knots got it, because it cost freebody and bookshelf
@@ -114,16 +120,17 @@ pub enum ActiveSet {
 }
 
 impl ActiveSet {
-    /// The distance of [`ActiveSet::Auto`] (m).
+    /// The distance of [`ActiveSet::Auto`] for a scene that names none
+    /// (m).
     pub const AUTO_DISTANCE: f64 = 0.1;
 
-    /// The distance this active set uses, in safe mode or not (`None`:
-    /// every pair at every knot).
-    pub fn distance(self, safe: bool) -> Option<f64> {
+    /// The distance this active set uses, in safe mode or not, for a scene
+    /// whose own distance is `scene` (`None`: every pair at every knot).
+    pub fn distance(self, safe: bool, scene: Option<f64>) -> Option<f64> {
         match self {
             ActiveSet::All => None,
             ActiveSet::Within(d) => Some(d),
-            ActiveSet::Auto => safe.then_some(Self::AUTO_DISTANCE),
+            ActiveSet::Auto => safe.then_some(scene.unwrap_or(Self::AUTO_DISTANCE)),
         }
     }
 }
