@@ -48,7 +48,7 @@ use crate::dcol_constraint::KnotDcol;
 use crate::error::TrajoptError;
 use crate::mott_constraint::{KnotMott, MottForm};
 use crate::scene::Scene;
-use mott_geometry::{MottSolver, SmoothPolytope};
+use mott_geometry::{MottSolution, MottSolver, SmoothPolytope};
 use mott_program::{Binding, MathematicalProgram, MatrixVariables, SparseMatrix, Variables};
 use std::sync::Arc;
 
@@ -381,22 +381,28 @@ impl TrajectoryProgram {
             auxiliary,
             convexify,
         };
+        // The sites: the interior knots' (their active pairs), then the
+        // sub-knots'.
         let all_pairs: Vec<usize> = (0..scene.pairs.len()).collect();
-        let mut knots = Vec::new();
+        let mut sites = Vec::new();
         for t in 1..t_len.saturating_sub(1) {
-            let pairs_t: Vec<usize> = match active {
+            let pairs: Vec<usize> = match active {
                 Some(a) => all_pairs.iter().copied().filter(|&p| a[p][t]).collect(),
                 None => all_pairs.clone(),
             };
-            if pairs_t.is_empty() {
-                continue;
+            if !pairs.is_empty() {
+                let margins = pairs.iter().map(|&p| margins[p][t]).collect();
+                sites.push(SitePlan {
+                    site: Site::Knot(t),
+                    pairs,
+                    margins,
+                    q: guess[t].clone(),
+                });
             }
-            let margin_t: Vec<f64> = pairs_t.iter().map(|&p| margins[p][t]).collect();
-            knots.push(ctx.add(&mut prog, &q, Site::Knot(t), &pairs_t, &margin_t, &guess[t])?);
         }
-        let mut between = Vec::new();
+        let knot_sites = sites.len();
         for sk in subknots {
-            let (qs, site) = if sk.s == 0.0 {
+            let (q, site) = if sk.s == 0.0 {
                 (guess[sk.segment].clone(), Site::Added(sk.segment))
             } else {
                 (
@@ -404,7 +410,29 @@ impl TrajectoryProgram {
                     Site::Between(sk.segment, sk.s),
                 )
             };
-            between.push(ctx.add(&mut prog, &q, site, &[sk.pair], &[sk.margin], &qs)?);
+            sites.push(SitePlan {
+                site,
+                pairs: vec![sk.pair],
+                margins: vec![sk.margin],
+                q,
+            });
+        }
+        // The MOTT unknowns' initial queries, the costly part of the build,
+        // on two threads (each site's own, so the program is the same).
+        let initial: Vec<_> = if method.form().is_some() {
+            two_threads(&sites, parallel_evaluation, |s| ctx.initial_queries(s))
+        } else {
+            sites.iter().map(|_| Ok(Vec::new())).collect()
+        };
+        let mut knots = Vec::with_capacity(knot_sites);
+        let mut between = Vec::with_capacity(sites.len() - knot_sites);
+        for (k, (plan, queries)) in sites.iter().zip(initial).enumerate() {
+            let c = ctx.add(&mut prog, &q, plan, queries?)?;
+            if k < knot_sites {
+                knots.push(c);
+            } else {
+                between.push(c);
+            }
         }
         for (t, qt) in guess.iter().enumerate() {
             prog.set_initial_guess(&q.row(t), qt)?;
@@ -480,22 +508,45 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// Adds the collision constraint of `pair_idx` at `site`, with
-    /// `margins` (one per pair) and the configuration `q_guess` there.
+    /// Adds the collision constraint of a site; `queries`: for MOTT, the
+    /// static MOTT query of each of its pairs at its configuration
+    /// ([`Ctx::initial_queries`]).
     fn add(
         &self,
         prog: &mut MathematicalProgram,
         q: &MatrixVariables,
-        site: Site,
-        pair_idx: &[usize],
-        margins: &[f64],
-        q_guess: &[f64],
+        plan: &SitePlan,
+        queries: Vec<MottSolution>,
     ) -> Result<KnotConstraint, TrajoptError> {
-        let at = self.site(prog, q, site, pair_idx)?;
+        let at = self.site(prog, q, plan.site, &plan.pairs)?;
         match self.method.form() {
-            Some(form) => self.add_mott(prog, at, form, margins, q_guess),
-            None => self.add_offset(prog, at, margins, q_guess),
+            Some(form) => self.add_mott(prog, at, form, &plan.margins, &queries),
+            None => self.add_offset(prog, at, &plan.margins, &plan.q),
         }
+    }
+
+    /// The static MOTT query of every pair of a site at its configuration:
+    /// the initial guess of its MOTT unknowns.
+    fn initial_queries(&self, plan: &SitePlan) -> Result<Vec<MottSolution>, TrajoptError> {
+        let (scene, bodies) = (self.scene, self.bodies);
+        let poses = scene.body_poses(&plan.q)?;
+        let solver = MottSolver::default();
+        plan.pairs
+            .iter()
+            .map(|&p| {
+                let (a, b) = scene.pairs[p];
+                crate::bodies::mott_query(
+                    &solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None,
+                )
+                .map_err(|e| TrajoptError::Evaluation {
+                    context: format!(
+                        "initial MOTT query of `{}`",
+                        scene.pair_name(p).unwrap_or_default()
+                    ),
+                    message: e.to_string(),
+                })
+            })
+            .collect()
     }
 
     /// The pairs, names, variables and (in elastic mode) the new slacks of
@@ -575,7 +626,7 @@ impl Ctx<'_> {
         at: SiteParts,
         form: MottForm,
         margins: &[f64],
-        q_guess: &[f64],
+        queries: &[MottSolution],
     ) -> Result<KnotConstraint, TrajoptError> {
         let label = &at.label;
         let nz = form.unknowns();
@@ -624,7 +675,12 @@ impl Ctx<'_> {
             prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
             MarginBinding::Rows(rows)
         };
-        let phi0 = self.initialize_mott(prog, &at, form, q_guess, &z)?;
+        // The static MOTT query of every pair as its unknowns' initial guess.
+        for (zp, s) in z.iter().zip(queries) {
+            let v = s.unknowns.to_vector();
+            prog.set_initial_guess(zp, &v.as_slice()[..form.unknowns()])?;
+        }
+        let phi0: Vec<f64> = queries.iter().map(|s| s.phi).collect();
         initialize_slacks(prog, &at.slacks, &phi0, margins)?;
         Ok(KnotConstraint {
             knot: at.knot,
@@ -635,36 +691,6 @@ impl Ctx<'_> {
             slacks: at.slacks,
             slack_bounds: at.slack_bounds,
         })
-    }
-
-    /// The static MOTT query of every pair of the site at configuration
-    /// `q`, as the initial guess of its unknowns `z`; returns the offsets
-    /// `phi`.
-    fn initialize_mott(
-        &self,
-        prog: &mut MathematicalProgram,
-        at: &SiteParts,
-        form: MottForm,
-        q: &[f64],
-        z: &[Variables],
-    ) -> Result<Vec<f64>, TrajoptError> {
-        let (scene, bodies) = (self.scene, self.bodies);
-        let poses = scene.body_poses(q)?;
-        let solver = MottSolver::default();
-        let mut phi = Vec::with_capacity(z.len());
-        for (p, &(a, b)) in at.pairs.iter().enumerate() {
-            let s = crate::bodies::mott_query(
-                &solver, &bodies[a], &poses[a], &bodies[b], &poses[b], None,
-            )
-            .map_err(|e| TrajoptError::Evaluation {
-                context: format!("initial MOTT query of `{}`", at.names[p]),
-                message: e.to_string(),
-            })?;
-            let v = s.unknowns.to_vector();
-            prog.set_initial_guess(&z[p], &v.as_slice()[..form.unknowns()])?;
-            phi.push(s.phi);
-        }
-        Ok(phi)
     }
 
     /// The site's offsets as one constraint `offset (+ slack) >= margin`,
@@ -724,6 +750,48 @@ impl Ctx<'_> {
             slack_bounds: at.slack_bounds,
         })
     }
+}
+
+/// A collision constraint to build: its site, pairs, margins and the
+/// configuration of the initial guess there.
+struct SitePlan {
+    site: Site,
+    pairs: Vec<usize>,
+    margins: Vec<f64>,
+    q: Vec<f64>,
+}
+
+/// `f` of every item in order, computed on the calling thread and a
+/// second one (the items alternate between them) when `parallel` allows
+/// it, the machine has two cores and there are two items or more.
+fn two_threads<T: Sync, R: Send>(
+    items: &[T],
+    parallel: bool,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if !parallel || cores < 2 || items.len() < 2 {
+        return items.iter().map(f).collect();
+    }
+    let f = &f;
+    let (even, odd) = std::thread::scope(|scope| {
+        let odd = scope.spawn(move || items.iter().skip(1).step_by(2).map(f).collect::<Vec<_>>());
+        let even: Vec<R> = items.iter().step_by(2).map(f).collect();
+        (even, odd.join())
+    });
+    let odd = match odd {
+        Ok(odd) => odd,
+        // A panic of `f` on the second thread is the caller's, as it
+        // would have been on one thread.
+        Err(panic) => std::panic::resume_unwind(panic),
+    };
+    let mut out = Vec::with_capacity(items.len());
+    let (mut e, mut o) = (even.into_iter(), odd.into_iter());
+    while let Some(r) = e.next() {
+        out.push(r);
+        out.extend(o.next());
+    }
+    out
 }
 
 /// What [`Ctx::site`] prepares for one collision constraint.
