@@ -71,7 +71,7 @@ pub mod static_run;
 /// overflow.
 pub const MAX_COORDINATE: f64 = 1e6;
 
-pub use convex::{GenericShape, SmoothConvex};
+pub use convex::{Evaluation, GenericShape, SmoothConvex};
 pub use distance::{SignedDistance, polytope_distance};
 pub use ellipsoid::{Ellipsoid, Sphere};
 pub use error::{GeometryError, Result};

@@ -309,7 +309,15 @@ pub(crate) struct FieldAt {
 }
 
 pub(crate) fn field_at(shape: &BodyShape, field: DirectionField, u: &Vector3<f64>) -> FieldAt {
-    let (g, grad, hess) = shape.evaluate(u);
+    field_from(shape.evaluate(u), field)
+}
+
+/// The field of an evaluation `(g, grad g, Hess g)` at some point
+/// ([`field_at`] there).
+pub(crate) fn field_from(
+    (g, grad, hess): mott_geometry::Evaluation,
+    field: DirectionField,
+) -> FieldAt {
     let (d, dd) = match field {
         DirectionField::Gradient => (grad, hess),
         DirectionField::UnitNormal => {

@@ -47,11 +47,15 @@
 //! `R`, so that the interior-point backend need not shift every direction
 //! by `delta_w` (docs/trajectory.md, "Convexified Hessians").
 
-use crate::bodies::{CollisionBody, DirectionField, field_and_contraction, field_at};
+use crate::bodies::{
+    BodyShape, CollisionBody, DirectionField, FieldAt, field_and_contraction, field_at, field_from,
+};
+use mott_geometry::SmoothConvex;
 use mott_geometry::mott::FullUnknowns;
 use mott_kinematics::{JointKind, LinkId, Model, Workspace};
 use mott_program::{EvalError, Evaluator};
 use nalgebra::{DMatrix, DMatrixView, Matrix3, Matrix3xX, Point3, SMatrix, SVector, Vector3};
+use std::cell::Cell;
 use std::sync::{Arc, Mutex};
 
 /// Which statement of the MOTT conditions.
@@ -167,26 +171,89 @@ pub struct KnotMott {
     solved: Mutex<SolvedJacobians>,
 }
 
-/// The configuration of the last auxiliary solve and, per pair, the
-/// unknowns it returned with `J_z` there (the Jacobian of the pair's
-/// full-rank equations in its unknowns; `None` where the cold query
-/// answered). Inputs are compared bit for bit.
+/// The configuration of the last auxiliary solve and, per pair, what its
+/// Newton iteration left (`None` where a fallback query answered). Inputs
+/// are compared bit for bit.
 struct SolvedJacobians {
     q: Vec<f64>,
-    pairs: Vec<Option<([f64; 12], SMatrix<f64, 12, 12>)>>,
+    pairs: Vec<Option<SolvedPair>>,
+}
+
+/// One pair's auxiliary solve.
+#[derive(Clone)]
+struct SolvedPair {
+    /// The unknowns it returned.
+    z: [f64; 12],
+    /// `J_z` there: the Jacobian of the pair's full-rank equations in its
+    /// unknowns.
+    jz: SMatrix<f64, 12, 12>,
+    /// Both bodies' `(g, grad g, Hess g)` at the contact points of `z`,
+    /// from the same Newton iteration (bitwise what an evaluation there
+    /// gives): the value and Jacobian evaluations at the solver's point
+    /// take them instead of evaluating the bodies again.
+    bodies: Option<[mott_geometry::Evaluation; 2]>,
 }
 
 impl SolvedJacobians {
-    /// Pair `p`'s `J_z`, if the last solve left it at configuration `q`
-    /// and unknowns `z`.
-    fn at(&self, q: &[f64], p: usize, z: &[f64]) -> Option<&SMatrix<f64, 12, 12>> {
+    /// Pair `p`'s solve, if the last one left it at configuration `q` and
+    /// unknowns `z`.
+    fn at(&self, q: &[f64], p: usize, z: &[f64]) -> Option<&SolvedPair> {
         let same = |a: &[f64], b: &[f64]| {
             a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
         };
         match &self.pairs[p] {
-            Some((zp, jz)) if same(&self.q, q) && same(zp, z) => Some(jz),
+            Some(solved) if same(&self.q, q) && same(&solved.z, z) => Some(solved),
             _ => None,
         }
+    }
+
+    /// Pair `p`'s two fields at configuration `q` and unknowns `z`, if the
+    /// last solve left them there.
+    fn fields(&self, q: &[f64], p: usize, z: &[f64]) -> Option<(FieldAt, FieldAt)> {
+        let [a, b] = self.at(q, p, z)?.bodies?;
+        let field = DirectionField::Gradient;
+        Some((field_from(a, field), field_from(b, field)))
+    }
+}
+
+/// A body's shape that remembers its last evaluation: the auxiliary
+/// solve's Newton iteration ends with an evaluation at the solution's
+/// contact point, which the evaluations at the same point after it reuse
+/// ([`SolvedPair::bodies`]).
+struct Remembering<'a> {
+    shape: &'a BodyShape,
+    last: Cell<Option<(Vector3<f64>, mott_geometry::Evaluation)>>,
+}
+
+impl<'a> Remembering<'a> {
+    fn new(shape: &'a BodyShape) -> Self {
+        Self {
+            shape,
+            last: Cell::new(None),
+        }
+    }
+
+    /// The last evaluation, if it was at `u` (bit for bit).
+    fn at(&self, u: &Vector3<f64>) -> Option<mott_geometry::Evaluation> {
+        let same = |a: &Vector3<f64>| a.iter().zip(u).all(|(x, y)| x.to_bits() == y.to_bits());
+        self.last.get().filter(|(v, _)| same(v)).map(|(_, e)| e)
+    }
+}
+
+impl SmoothConvex for Remembering<'_> {
+    fn evaluate(&self, x: &Vector3<f64>) -> mott_geometry::Evaluation {
+        let e = self.shape.evaluate(x);
+        self.last.set(Some((*x, e)));
+        e
+    }
+    fn interior_point(&self) -> Point3<f64> {
+        self.shape.interior_point()
+    }
+    fn size(&self) -> f64 {
+        self.shape.size()
+    }
+    fn support_hint(&self, n: &Vector3<f64>) -> Point3<f64> {
+        self.shape.support_hint(n)
     }
 }
 
@@ -595,20 +662,25 @@ impl Evaluator for KnotMott {
     }
 
     fn eval(&self, x: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        // (the auxiliary solve's cache before the scratch, in the order of
+        // `solve_auxiliary`)
+        let solved = self.solved.lock().unwrap_or_else(|e| e.into_inner());
         let mut guard = self.lock();
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
         let (nz, nr) = (self.form.unknowns(), self.form.rows());
         let field = self.form.field();
         for (p, layout) in self.pairs.iter().enumerate() {
-            let z = unknowns(
-                self.form,
-                &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz],
-            );
+            let zp = &x[self.unknowns_offset(p)..self.unknowns_offset(p) + nz];
+            let z = unknowns(self.form, zp);
             let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
             let (ta, tb) = (s.ws.pose(ba.link), s.ws.pose(bb.link));
-            let fa = field_at(&ba.shape, field, &z.ua);
-            let fb = field_at(&bb.shape, field, &z.ub);
+            let (fa, fb) = solved.fields(&x[..self.nq], p, zp).unwrap_or_else(|| {
+                (
+                    field_at(&ba.shape, field, &z.ua),
+                    field_at(&bb.shape, field, &z.ub),
+                )
+            });
             let (va, vb) = (ta.rotation * fa.d, tb.rotation * fb.d);
             let xa = ta.transform_point(&Point3::from(z.ua)).coords;
             let xb = tb.transform_point(&Point3::from(z.ub)).coords;
@@ -678,9 +750,13 @@ impl Evaluator for KnotMott {
         cache.q.clear();
         for p in 0..self.pairs.len() {
             let (ba, pa, bb, pb, z0) = self.full_pair_at(x, p)?;
-            let (sa, sb) = (ba.shape.as_ref(), bb.shape.as_ref());
-            let (solved, jz) = match solver.refine_with_jacobian(sa, &pa, sb, &pb, z0) {
-                Some((s, jz)) => (s, Some(jz)),
+            let (sa, sb) = (Remembering::new(&ba.shape), Remembering::new(&bb.shape));
+            let (solved, newton) = match solver.refine_with_jacobian(&sa, &pa, &sb, &pb, z0) {
+                Some((s, jz)) => {
+                    let (u_a, u_b) = (&s.unknowns.u_i, &s.unknowns.u_j);
+                    let bodies = sa.at(u_a).zip(sb.at(u_b)).map(|(a, b)| [a, b]);
+                    (s, Some((jz, bodies)))
+                }
                 None => (
                     crate::bodies::fallback_query(&solver, ba, &pa, bb, &pb, z0).map_err(|e| {
                         EvalError::new(format!("MOTT unknowns of `{}`-`{}`: {e}", ba.name, bb.name))
@@ -691,7 +767,7 @@ impl Evaluator for KnotMott {
             let off = self.unknowns_offset(p);
             let z: [f64; 12] = solved.unknowns.to_vector().into();
             x[off..off + nz].copy_from_slice(&z);
-            cache.pairs[p] = jz.map(|jz| (z, jz));
+            cache.pairs[p] = newton.map(|(jz, bodies)| SolvedPair { z, jz, bodies });
         }
         cache.q.extend_from_slice(&x[..self.nq]);
         Ok(true)
@@ -720,7 +796,7 @@ impl Evaluator for KnotMott {
             // The auxiliary solve at these inputs left `J_z` (bitwise the
             // one computed here otherwise).
             let jz = match cache.at(&x[..self.nq], p, &x[off..off + nz]) {
-                Some(jz) => *jz,
+                Some(solved) => solved.jz,
                 None => {
                     let (ba, pa, bb, pb, z) = self.full_pair_at(x, p)?;
                     mott_geometry::mott::full_residual_jacobian(
@@ -743,6 +819,7 @@ impl Evaluator for KnotMott {
     }
 
     fn jacobian(&self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let solved = self.solved.lock().unwrap_or_else(|e| e.into_inner());
         let mut guard = self.lock();
         let s = &mut *guard;
         self.update(s, &x[..self.nq])?;
@@ -750,7 +827,9 @@ impl Evaluator for KnotMott {
         let mut k = 0;
         for (p, layout) in self.pairs.iter().enumerate() {
             let o = self.unknowns_offset(p);
-            self.fill_jacobian_block(s, p, &x[o..o + nz])?;
+            let zp = &x[o..o + nz];
+            let fields = solved.fields(&x[..self.nq], p, zp);
+            self.fill_jacobian_block(s, p, zp, fields)?;
             for &(r, c) in &layout.jac {
                 values[k] = s.block_jac[(r, c)];
                 k += 1;
@@ -857,7 +936,7 @@ impl KnotMott {
     ) -> Result<Option<DMatrix<f64>>, EvalError> {
         let nqc = self.pairs[p].q.len();
         h.fill_upper_triangle_with_lower_triangle();
-        self.fill_jacobian_block(s, p, zp)?;
+        self.fill_jacobian_block(s, p, zp, None)?;
         let jz = SMatrix::<f64, 12, 12>::from_fn(|r, c| s.block_jac[(r, nqc + c)]);
         let jq = s.block_jac.view((0, 0), (12, nqc)).clone_owned();
         let Some(dz) = jz.lu().solve(&jq) else {
@@ -872,16 +951,28 @@ impl KnotMott {
     }
 
     /// Fills `s.block_jac` with pair `p`'s dense Jacobian block at its
-    /// unknowns `zp` (the scratch must be updated to the knot's `q`).
-    fn fill_jacobian_block(&self, s: &mut Scratch, p: usize, zp: &[f64]) -> Result<(), EvalError> {
+    /// unknowns `zp` (the scratch must be updated to the knot's `q`);
+    /// `fields`: both bodies' fields at the contact points of `zp`, where
+    /// known ([`SolvedJacobians::fields`]).
+    fn fill_jacobian_block(
+        &self,
+        s: &mut Scratch,
+        p: usize,
+        zp: &[f64],
+        fields: Option<(FieldAt, FieldAt)>,
+    ) -> Result<(), EvalError> {
         let layout = &self.pairs[p];
         let z = unknowns(self.form, zp);
         let field = self.form.field();
         let full = self.form == MottForm::Full;
         let (e_x, e_g) = if full { (7, 10) } else { (6, 9) };
         let (ba, bb) = (&self.bodies[layout.a], &self.bodies[layout.b]);
-        let fa = field_at(&ba.shape, field, &z.ua);
-        let fb = field_at(&bb.shape, field, &z.ub);
+        let (fa, fb) = fields.unwrap_or_else(|| {
+            (
+                field_at(&ba.shape, field, &z.ua),
+                field_at(&bb.shape, field, &z.ub),
+            )
+        });
         let (ra, rb) = (s.ws.pose(ba.link).rotation, s.ws.pose(bb.link).rotation);
         let nqc = layout.q.len();
         let zc = |i: usize| nqc + i;
@@ -1052,7 +1143,7 @@ impl KnotMott {
         self.update(s, q)?;
         let layout = &self.pairs[p];
         let cols = layout.q.len() + self.form.unknowns();
-        self.fill_jacobian_block(s, p, zp)?;
+        self.fill_jacobian_block(s, p, zp, None)?;
         Ok(f(
             &layout.q,
             s.block_jac.view((0, 0), (self.form.rows(), cols)),
