@@ -786,10 +786,10 @@ fn two_threads<T: Sync, R: Send>(
         Err(panic) => std::panic::resume_unwind(panic),
     };
     let mut out = Vec::with_capacity(items.len());
-    let (mut e, mut o) = (even.into_iter(), odd.into_iter());
-    while let Some(r) = e.next() {
+    let mut odd = odd.into_iter();
+    for r in even {
         out.push(r);
-        out.extend(o.next());
+        out.extend(odd.next());
     }
     out
 }

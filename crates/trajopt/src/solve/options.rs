@@ -663,7 +663,7 @@ impl SolveOptions {
         let bad = |name, message: String| Err(TrajoptError::InvalidOption { name, message });
         let ss = &self.safe_settings;
         if let Some(stop) = self.acceptable {
-            if !(stop.objective_change >= 0.0) {
+            if stop.objective_change.is_nan() || stop.objective_change < 0.0 {
                 return bad(
                     "acceptable",
                     format!(

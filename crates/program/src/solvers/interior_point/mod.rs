@@ -252,7 +252,7 @@ impl InteriorPointSettings {
         };
         positive("tol", self.tol)?;
         positive("acceptable_tol", self.acceptable_tol)?;
-        if !(self.acceptable_obj_change_tol >= 0.0) {
+        if self.acceptable_obj_change_tol.is_nan() || self.acceptable_obj_change_tol < 0.0 {
             return Err(bad(
                 "acceptable_obj_change_tol",
                 format!(
