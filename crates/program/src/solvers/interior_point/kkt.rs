@@ -160,7 +160,7 @@ impl Kkt {
         for k in 0..self.m {
             v[self.diag_slot[self.n + k]] -= if self.free_row[k] { 1.0 } else { diag_y[k] };
         }
-        self.norm = v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300);
+        self.norm = max_abs(v).max(1e-300);
     }
 
     /// Factorizes the assembled matrix; the inertia is `(n, m)` when right.
@@ -223,7 +223,52 @@ impl Kkt {
     }
 }
 
-/// Largest magnitude of a vector (0 for an empty one).
+/// Largest magnitude of a vector (0 for an empty one; NaN entries are
+/// ignored, as by `f64::max`).
 pub(crate) fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+    // Four running maxima instead of one chain of dependent `max`es: the
+    // same result (`max` is exact and ignores NaN in any order), in a
+    // quarter of the latency.
+    let mut m = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (mk, x) in m.iter_mut().zip(c) {
+            *mk = mk.max(x.abs());
+        }
+    }
+    for x in rest {
+        m[0] = m[0].max(x.abs());
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    /// The four-lane maximum is bitwise the one-chain fold, NaN, signed
+    /// zeros and every remainder length included.
+    #[test]
+    fn max_abs_is_the_plain_fold() {
+        let plain = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let pool = [
+            0.0,
+            -0.0,
+            1.5,
+            -3.25,
+            f64::NAN,
+            1e-300,
+            -7e10,
+            f64::INFINITY,
+            2.0,
+        ];
+        for len in 0..=pool.len() {
+            for shift in 0..pool.len() {
+                let v: Vec<f64> = (0..len).map(|k| pool[(k + shift) % pool.len()]).collect();
+                assert_eq!(max_abs(&v).to_bits(), plain(&v).to_bits(), "{v:?}");
+            }
+        }
+        assert_eq!(max_abs(&[f64::NAN; 5]), 0.0);
+    }
 }
