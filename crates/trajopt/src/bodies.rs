@@ -257,10 +257,10 @@ pub fn cold_mott_query(
 /// spurious `phi = -(gap + widths)` of [`mott_query`]. The witness normal
 /// is the start that avoids it, and it is the cheap one: the warm query
 /// runs Newton with escapes from a start where Newton already failed.
-/// Measured (callgrind, `mott solve SCENE --sequential`): bookshelf 378.6 M
-/// instructions against 353.8 M with the witness normal first, drone
-/// 1.105 G against 1.061 G, dual_arm 3.889 G against 3.766 G, the same
-/// iterations.
+/// Measured (callgrind, `mott solve SCENE --sequential`, the same code
+/// without and with the witness normal first): bookshelf 271.5 M
+/// instructions against 259.9 M, drone 1.080 G against 1.035 G, dual_arm
+/// 3.812 G against 3.642 G, the same iterations.
 pub(crate) fn fallback_query(
     solver: &MottSolver,
     ba: &CollisionBody,
