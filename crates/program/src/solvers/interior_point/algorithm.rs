@@ -1913,19 +1913,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             dual_inf: self.last_dual_inf,
             failures: self.nlp.failures,
             fatal: self.nlp.fatal,
-            factorizations: {
-                if std::env::var("XVT").is_ok() {
-                    eprintln!(
-                        "XVT kkt n {} m {} fact {} solves {} nnzL {}",
-                        self.n,
-                        self.m,
-                        self.kkt.factorizations,
-                        self.kkt.solves,
-                        self.kkt.factor_nnz()
-                    );
-                }
-                self.kkt.factorizations
-            },
+            factorizations: self.kkt.factorizations,
             factor_nnz: self.kkt.factor_nnz(),
         }
     }
