@@ -721,12 +721,15 @@ impl Evaluator for KnotMott {
 
     /// Solves each pair's full-rank conditions for its unknowns at the
     /// configuration of `x`: Newton's method from the unknowns in `x`
-    /// ([`mott_geometry::MottSolver::refine`]), else the larger offset of
-    /// the warm-started query
+    /// ([`mott_geometry::MottSolver::refine`]), else Newton from the exact
+    /// polytopes' witness normal, else the larger offset of the
+    /// warm-started query
     /// ([`mott_geometry::MottSolver::solve_from_unknowns`]) and the cold
-    /// query from the exact polytopes' witness normal
-    /// ([`crate::bodies::cold_mott_query`]); an error when all fail for
-    /// some pair.
+    /// query ([`crate::bodies::cold_mott_query`]; the fallback is
+    /// `bodies::fallback_query`); an error when all fail for some pair.
+    /// Where Newton from `x` converged, its `J_z` and both bodies' last
+    /// evaluations are kept for the adjoint multipliers, the values and
+    /// the Jacobian at the same point.
     ///
     /// The MOTT offset is the largest stationary value of the separating
     /// function, and the warm-started query can end at a smaller one: the

@@ -763,7 +763,8 @@ struct SitePlan {
 
 /// `f` of every item in order, computed on the calling thread and a
 /// second one (the items alternate between them) when `parallel` allows
-/// it, the machine has two cores and there are two items or more.
+/// it, the machine has two cores and there are two items or more; on one
+/// thread if the second cannot be started.
 fn two_threads<T: Sync, R: Send>(
     items: &[T],
     parallel: bool,
@@ -774,10 +775,15 @@ fn two_threads<T: Sync, R: Send>(
         return items.iter().map(f).collect();
     }
     let f = &f;
+    let odd_items = move || items.iter().skip(1).step_by(2).map(f).collect::<Vec<_>>();
     let (even, odd) = std::thread::scope(|scope| {
-        let odd = scope.spawn(move || items.iter().skip(1).step_by(2).map(f).collect::<Vec<_>>());
+        let odd = std::thread::Builder::new().spawn_scoped(scope, odd_items);
         let even: Vec<R> = items.iter().step_by(2).map(f).collect();
-        (even, odd.join())
+        let odd = match odd {
+            Ok(handle) => handle.join(),
+            Err(_) => Ok(odd_items()),
+        };
+        (even, odd)
     });
     let odd = match odd {
         Ok(odd) => odd,

@@ -423,6 +423,19 @@ pub const MOTT_COLD_MU: f64 = 0.3;
 /// changed the objective by at most `objective_change` relative to
 /// `max(1, |f|)` (the backend's `acceptable_iter` and
 /// `acceptable_obj_change_tol`).
+///
+/// ```
+/// use mott_trajopt::{AcceptableStop, Method, SolveOptions};
+/// let stop: AcceptableStop = "5:1e-5".parse().unwrap();
+/// assert_eq!(stop, AcceptableStop { iterations: 5, objective_change: 1e-5 });
+/// assert_eq!("ipopt".parse::<AcceptableStop>().unwrap().iterations, 15);
+/// assert!("5:-1".parse::<AcceptableStop>().is_err());
+/// // The default: the MOTT methods' stop, Ipopt's for the others.
+/// let mut options = SolveOptions::default();
+/// assert_eq!(options.acceptable_stop(), stop);
+/// options.method = Method::Dcol;
+/// assert_eq!(options.acceptable_stop().iterations, 15);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AcceptableStop {
     /// Consecutive acceptable iterates (`acceptable_iter`).
