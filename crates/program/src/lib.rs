@@ -102,3 +102,12 @@ pub use variables::{MatrixVariables, ProgramId, Variable, Variables};
 
 /// Re-export of the dual-number crate used for automatic derivatives.
 pub use num_dual;
+
+/// True when work may be shared with a second thread, as the constraint
+/// evaluations are: `RAYON_NUM_THREADS` is 2 or more, or it is unset (or
+/// 0) and the machine has two cores or more (read once). For callers that
+/// split work of their own the same way, such as a trajectory program's
+/// build.
+pub fn two_threads_available() -> bool {
+    eval_thread::two_cores()
+}

@@ -763,15 +763,16 @@ struct SitePlan {
 
 /// `f` of every item in order, computed on the calling thread and a
 /// second one (the items alternate between them) when `parallel` allows
-/// it, the machine has two cores and there are two items or more; on one
-/// thread if the second cannot be started.
+/// it, there are two items or more and a second thread is available as
+/// for the evaluations ([`mott_program::two_threads_available`]:
+/// `RAYON_NUM_THREADS=1` says no); on one thread if the second cannot be
+/// started.
 fn two_threads<T: Sync, R: Send>(
     items: &[T],
     parallel: bool,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if !parallel || cores < 2 || items.len() < 2 {
+    if !parallel || items.len() < 2 || !mott_program::two_threads_available() {
         return items.iter().map(f).collect();
     }
     let f = &f;
