@@ -225,11 +225,7 @@ impl MottSolver {
         A: SmoothConvex + ?Sized,
         B: SmoothConvex + ?Sized,
     {
-        if !pi.is_finite()
-            || !pj.is_finite()
-            || !a0.iter().all(|v| v.is_finite())
-            || a0.norm() == 0.0
-        {
+        if !usable_start(pi, pj, a0) {
             return Err(GeometryError::InvalidParameter {
                 what: "MOTT query: non-finite pose or zero/non-finite initial direction".into(),
             });
@@ -302,8 +298,7 @@ impl MottSolver {
         A: SmoothConvex + ?Sized,
         B: SmoothConvex + ?Sized,
     {
-        let finite = pi.is_finite() && pj.is_finite() && a0.iter().all(|v| v.is_finite());
-        if !finite || a0.norm() == 0.0 {
+        if !usable_start(pi, pj, a0) {
             return None;
         }
         let z = initial_guess(bi, pi, bj, pj, &a0.normalize()).ok()?;
@@ -492,6 +487,13 @@ impl MottSolver {
             jac,
         ))
     }
+}
+
+/// Finite poses and a finite, non-zero initial direction: what a start
+/// from a direction needs ([`MottSolver::solve_from_direction`],
+/// [`MottSolver::solve_along`]).
+fn usable_start(pi: &Pose, pj: &Pose, a0: &Vector3<f64>) -> bool {
+    pi.is_finite() && pj.is_finite() && a0.iter().all(|v| v.is_finite()) && a0.norm() != 0.0
 }
 
 /// Support points along `a` (and `-a`) as the Newton start.

@@ -445,6 +445,17 @@ pub struct AcceptableStop {
     pub objective_change: f64,
 }
 
+impl AcceptableStop {
+    /// The stop that interior-point settings state (`acceptable_iter`,
+    /// `acceptable_obj_change_tol`); with the defaults, Ipopt's.
+    pub fn of(settings: &InteriorPointSettings) -> Self {
+        AcceptableStop {
+            iterations: settings.acceptable_iter,
+            objective_change: settings.acceptable_obj_change_tol,
+        }
+    }
+}
+
 impl std::str::FromStr for AcceptableStop {
     type Err = String;
 
@@ -452,10 +463,7 @@ impl std::str::FromStr for AcceptableStop {
     /// default (`15:1e20`, no objective test).
     fn from_str(text: &str) -> Result<Self, String> {
         if text == "ipopt" {
-            return Ok(AcceptableStop {
-                iterations: 15,
-                objective_change: 1e20,
-            });
+            return Ok(AcceptableStop::of(&InteriorPointSettings::default()));
         }
         let parsed = text.split_once(':').and_then(|(n, c)| {
             let stop = AcceptableStop {
@@ -664,10 +672,7 @@ impl SolveOptions {
         match (self.acceptable, self.method) {
             (Some(stop), _) => stop,
             (None, Method::Mott | Method::MottBilevel) => MOTT_ACCEPTABLE_STOP,
-            (None, _) => AcceptableStop {
-                iterations: self.interior_point.acceptable_iter,
-                objective_change: self.interior_point.acceptable_obj_change_tol,
-            },
+            (None, _) => AcceptableStop::of(&self.interior_point),
         }
     }
 
