@@ -21,7 +21,7 @@
 
 use rayon::{ThreadPool, ThreadPoolBuilder, Yield};
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// How long the poller goes on polling after the last hand-over.
@@ -60,6 +60,55 @@ pub(crate) fn two_cores() -> bool {
             _ => std::thread::available_parallelism().is_ok_and(|p| p.get() >= 2),
         }
     })
+}
+
+/// `f` of every item, in order, computed by the calling thread and the
+/// pool's thread (when there are two cores and two items or more), each
+/// taking the next item nobody has taken. The results do not depend on
+/// which thread computed them; a panic of `f` on either thread is the
+/// caller's (rayon re-raises it at the end of the scope).
+pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let pool = match pool() {
+        Some(pool) if items.len() >= 2 && two_cores() => pool,
+        _ => return items.iter().map(f).collect(),
+    };
+    let next = AtomicUsize::new(0);
+    // The items one thread took (increasing indices) and their results.
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(item) = items.get(i) else {
+                return done;
+            };
+            done.push((i, f(item)));
+        }
+    };
+    let (mut mine, mut theirs) = (Vec::new(), Vec::new());
+    handing_over(pool);
+    pool.in_place_scope(|scope| {
+        scope.spawn(|_| theirs = work());
+        mine = work();
+    });
+    // Both runs are sorted by index and together hold every item once.
+    let mut out = Vec::with_capacity(items.len());
+    let (mut mine, mut theirs) = (mine.into_iter().peekable(), theirs.into_iter().peekable());
+    loop {
+        let take_mine = match (mine.peek(), theirs.peek()) {
+            (Some(a), Some(b)) => a.0 < b.0,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => return out,
+        };
+        out.extend(
+            if take_mine {
+                mine.next()
+            } else {
+                theirs.next()
+            }
+            .map(|(_, r)| r),
+        );
+    }
 }
 
 /// Nanoseconds since [`EPOCH`].
@@ -103,6 +152,30 @@ fn poll() {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared map returns every result in the items' order, for any
+    /// number of items, and re-raises a panic of either thread.
+    #[test]
+    fn map_keeps_the_order() {
+        for len in [0, 1, 2, 3, 17, 200] {
+            let items: Vec<usize> = (0..len).collect();
+            let squares = map(&items, |&i| {
+                // Uneven work, so both threads take items.
+                let spin: usize = (0..(i % 7) * 500).sum();
+                (i * i, spin)
+            });
+            let want: Vec<usize> = items.iter().map(|&i| i * i).collect();
+            assert_eq!(squares.iter().map(|s| s.0).collect::<Vec<_>>(), want);
+        }
+        let items: Vec<usize> = (0..64).collect();
+        let panicked = std::panic::catch_unwind(|| {
+            map(&items, |&i| {
+                assert!(i != 40, "item 40");
+                i
+            })
+        });
+        assert!(panicked.is_err());
+    }
 
     /// A job handed over runs, whether a poller runs or not, and the poller
     /// stops once idle.

@@ -111,3 +111,21 @@ pub use num_dual;
 pub fn two_threads_available() -> bool {
     eval_thread::two_cores()
 }
+
+/// `f` of every item, in order, shared by the calling thread and the
+/// constraint evaluations' second thread when [`two_threads_available`]
+/// (each takes the next item nobody has taken); on the calling thread
+/// otherwise. That thread is kept awake between evaluations, so work
+/// handed to it starts at once, where a newly spawned thread would
+/// compete with it for the second core. The results do not depend on
+/// which thread computed them; a panic of `f` is the caller's.
+///
+/// ```
+/// let items: Vec<u64> = (1..=100).collect();
+/// let squares = mott_program::map_on_two_threads(&items, |&k| k * k);
+/// assert_eq!(squares[9], 100);
+/// assert_eq!(squares.len(), 100);
+/// ```
+pub fn map_on_two_threads<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    eval_thread::map(items, f)
+}

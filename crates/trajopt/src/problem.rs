@@ -761,44 +761,19 @@ struct SitePlan {
     q: Vec<f64>,
 }
 
-/// `f` of every item in order, computed on the calling thread and a
-/// second one (the items alternate between them) when `parallel` allows
-/// it, there are two items or more and a second thread is available as
-/// for the evaluations ([`mott_program::two_threads_available`]:
-/// `RAYON_NUM_THREADS=1` says no); on one thread if the second cannot be
-/// started.
+/// `f` of every item in order, shared with the constraint evaluations'
+/// second thread when `parallel` allows it
+/// ([`mott_program::map_on_two_threads`]: `RAYON_NUM_THREADS=1` says no).
 fn two_threads<T: Sync, R: Send>(
     items: &[T],
     parallel: bool,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    if !parallel || items.len() < 2 || !mott_program::two_threads_available() {
-        return items.iter().map(f).collect();
+    if parallel {
+        mott_program::map_on_two_threads(items, f)
+    } else {
+        items.iter().map(f).collect()
     }
-    let f = &f;
-    let odd_items = move || items.iter().skip(1).step_by(2).map(f).collect::<Vec<_>>();
-    let (even, odd) = std::thread::scope(|scope| {
-        let odd = std::thread::Builder::new().spawn_scoped(scope, odd_items);
-        let even: Vec<R> = items.iter().step_by(2).map(f).collect();
-        let odd = match odd {
-            Ok(handle) => handle.join(),
-            Err(_) => Ok(odd_items()),
-        };
-        (even, odd)
-    });
-    let odd = match odd {
-        Ok(odd) => odd,
-        // A panic of `f` on the second thread is the caller's, as it
-        // would have been on one thread.
-        Err(panic) => std::panic::resume_unwind(panic),
-    };
-    let mut out = Vec::with_capacity(items.len());
-    let mut odd = odd.into_iter();
-    for r in even {
-        out.push(r);
-        out.extend(odd.next());
-    }
-    out
 }
 
 /// What [`Ctx::site`] prepares for one collision constraint.

@@ -975,7 +975,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
         }
     }
 
-    fn assemble(&mut self, resto: bool) {
+    /// Writes the KKT matrix at the current `delta_w` and `delta_c`: all
+    /// of it (`full`), or only its diagonal when the Hessian and the
+    /// Jacobian are those of the last full assembly (the further trials of
+    /// an inertia correction, the retries of an inaccurate solve).
+    fn assemble(&mut self, resto: bool, full: bool) {
         let n = self.n;
         let zeta = if resto { self.resto_zeta() } else { 0.0 };
         for i in 0..n {
@@ -991,8 +995,12 @@ impl<'a, 'p> Ipm<'a, 'p> {
                     0.0
                 };
         }
-        self.kkt
-            .assemble(Some(&self.hess), &self.jac, &self.diag_x, &self.diag_y);
+        if full {
+            self.kkt
+                .assemble(Some(&self.hess), &self.jac, &self.diag_x, &self.diag_y);
+        } else {
+            self.kkt.set_diagonal(&self.diag_x, &self.diag_y);
+        }
     }
 
     /// Factorizes with Ipopt's inertia correction: `delta_w` is raised
@@ -1033,8 +1041,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
             convexify = false;
             used = true;
         }
+        let mut full = true;
         loop {
-            self.assemble(resto);
+            self.assemble(resto, std::mem::take(&mut full));
             let inertia = self.kkt.factorize();
             let right = self.kkt.inertia_is_right(inertia);
             if right && inertia.replaced == 0 {
@@ -1051,6 +1060,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             }
             if std::mem::take(&mut convexify) && self.convexify_hessian() {
                 used = true;
+                full = true;
                 continue;
             }
             self.increase_delta_w()?;
@@ -1117,7 +1127,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             } else if self.increase_delta_w().is_err() {
                 return false;
             }
-            self.assemble(resto);
+            self.assemble(resto, false);
             self.kkt.factorize();
         }
         false

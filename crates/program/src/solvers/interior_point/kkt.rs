@@ -38,6 +38,11 @@ pub(crate) struct Kkt {
     diag_slot: Vec<usize>,
     fixed: Vec<bool>,
     free_row: Vec<bool>,
+    /// Each diagonal slot's value before `diag_x` / `diag_y` were added
+    /// (the Hessian's diagonal; zero on the dual rows).
+    diag_base: Vec<f64>,
+    /// The largest off-diagonal magnitude of the last full assembly.
+    offdiag_norm: f64,
     norm: f64,
     /// Iterative refinement stops at this residual ratio
     /// ([`InteriorPointSettings::residual_ratio_max`]).
@@ -115,6 +120,8 @@ impl Kkt {
             diag_slot,
             fixed: fixed.to_vec(),
             free_row: free_row.to_vec(),
+            diag_base: vec![0.0; n + m],
+            offdiag_norm: 0.0,
             norm: 1.0,
             refine_target,
             scratch: vec![0.0; 2 * (n + m)],
@@ -154,13 +161,34 @@ impl Kkt {
                 v[s] += j;
             }
         }
-        for i in 0..self.n {
-            v[self.diag_slot[i]] += if self.fixed[i] { 1.0 } else { diag_x[i] };
+        for (b, &s) in self.diag_base.iter_mut().zip(&self.diag_slot) {
+            *b = std::mem::take(&mut v[s]);
         }
-        for k in 0..self.m {
-            v[self.diag_slot[self.n + k]] -= if self.free_row[k] { 1.0 } else { diag_y[k] };
+        self.offdiag_norm = max_abs(v);
+        self.set_diagonal(diag_x, diag_y);
+    }
+
+    /// Rewrites only the diagonal of the last assembly, with new `diag_x`
+    /// and `diag_y`: an inertia-correction trial changes nothing else. The
+    /// values and the norm are bitwise those of a full [`Kkt::assemble`]
+    /// (each diagonal entry is its Hessian part plus the new term, as
+    /// there, and a maximum does not depend on the order of its terms).
+    pub(crate) fn set_diagonal(&mut self, diag_x: &[f64], diag_y: &[f64]) {
+        let v = &mut self.ldl.values;
+        let (base_x, base_y) = self.diag_base.split_at(self.n);
+        let (slot_x, slot_y) = self.diag_slot.split_at(self.n);
+        let mut norm = self.offdiag_norm;
+        let primal = base_x.iter().zip(slot_x).zip(&self.fixed).zip(diag_x);
+        for (((&b, &s), &fixed), &dx) in primal {
+            v[s] = b + if fixed { 1.0 } else { dx };
+            norm = norm.max(v[s].abs());
         }
-        self.norm = max_abs(v).max(1e-300);
+        let dual = base_y.iter().zip(slot_y).zip(&self.free_row).zip(diag_y);
+        for (((&b, &s), &free), &dy) in dual {
+            v[s] = b - if free { 1.0 } else { dy };
+            norm = norm.max(v[s].abs());
+        }
+        self.norm = norm.max(1e-300);
     }
 
     /// Factorizes the assembled matrix; the inertia is `(n, m)` when right.
@@ -245,7 +273,52 @@ pub(crate) fn max_abs(v: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::max_abs;
+    use super::{Kkt, max_abs};
+
+    /// Rewriting only the diagonal gives bitwise the values and the norm
+    /// of a full assembly with the new diagonal: a Hessian with a
+    /// duplicated diagonal entry and an off-diagonal one, a fixed
+    /// variable, a free row, and diagonals whose terms dominate the norm
+    /// or not.
+    #[test]
+    fn set_diagonal_is_a_full_assembly() {
+        // n = 3 (variable 1 fixed), m = 2 (row 1 free).
+        let hess = (vec![0, 0, 2, 2, 1], vec![0, 0, 0, 2, 1]);
+        let jac = (vec![0, 0, 1, 1], vec![0, 2, 1, 2]);
+        let (fixed, free) = ([false, true, false], [false, true]);
+        let h = [0.1, 0.2 + 1e-17, -3.0, 0.7, 5.0];
+        let j = [1.5, -2.5, 4.0, 0.3];
+        let kkt = || {
+            Kkt::new(
+                3,
+                2,
+                (&hess.0, &hess.1),
+                (&jac.0, &jac.1),
+                &fixed,
+                &free,
+                1e-10,
+            )
+        };
+        let diags = [
+            ([1e-3, 2.0, 0.3], [1e-8, 0.0]),
+            ([7.0, 0.0, 1e3], [0.5, 2.0]),
+            ([1e-20, 1.0, 0.0], [0.0, 0.0]),
+        ];
+        let mut rewritten = kkt();
+        rewritten.assemble(Some(&h), &j, &diags[0].0, &diags[0].1);
+        for (dx, dy) in &diags {
+            let mut full = kkt();
+            full.assemble(Some(&h), &j, dx, dy);
+            rewritten.set_diagonal(dx, dy);
+            let bits = |k: &Kkt| k.ldl.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&rewritten), bits(&full), "values for {dx:?}, {dy:?}");
+            assert_eq!(
+                rewritten.norm.to_bits(),
+                full.norm.to_bits(),
+                "norm for {dx:?}"
+            );
+        }
+    }
 
     /// The four-lane maximum is bitwise the one-chain fold, NaN, signed
     /// zeros and every remainder length included.
