@@ -394,6 +394,10 @@ pub struct Assembly<'p> {
     /// Some constraint offers a Hessian convexification
     /// ([`crate::Evaluator::has_hessian_convexification`]).
     pub convexifiable: bool,
+    /// The program allows a second thread
+    /// ([`MathematicalProgram::set_parallel_evaluation`]) and the machine
+    /// has one: the solver may share work of its own with it.
+    pub parallel: bool,
     costs: Vec<CostSlot>,
     constraints: Vec<ConstraintSlot>,
     /// One per entry of `constraints`, for the evaluations split between
@@ -749,6 +753,7 @@ impl<'p> Assembly<'p> {
             hessian_available: requested.missing_hessian.is_none(),
             missing_hessian: requested.missing_hessian,
             convexifiable,
+            parallel: prog.parallel_evaluation() && crate::eval_thread::two_cores(),
             costs,
             constraints,
             scratch,

@@ -85,10 +85,15 @@ pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> 
         }
     };
     let (mut mine, mut theirs) = (Vec::new(), Vec::new());
+    let done = AtomicBool::new(false);
     handing_over(pool);
     pool.in_place_scope(|scope| {
-        scope.spawn(|_| theirs = work());
+        scope.spawn(|_| {
+            let _done = SetOnDrop(&done);
+            theirs = work();
+        });
         mine = work();
+        wait_for(&done);
     });
     // Both runs are sorted by index and together hold every item once.
     let mut out = Vec::with_capacity(items.len());
@@ -109,6 +114,33 @@ pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> 
             .map(|(_, r)| r),
         );
     }
+}
+
+/// Waits until `flag` is set, spinning: for a job on the pool's thread to
+/// finish before the scope that spawned it ends. Asleep in the scope's
+/// latch, the calling thread would wake up tens of microseconds after the
+/// job ended on this project's machine.
+pub(crate) fn wait_for(flag: &AtomicBool) {
+    while !flag.load(Ordering::Acquire) {
+        std::hint::spin_loop();
+    }
+}
+
+/// Sets its flag when dropped (also when the job that holds it unwinds:
+/// the scope re-raises the panic after [`wait_for`] returns).
+pub(crate) struct SetOnDrop<'a>(pub(crate) &'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
+}
+
+/// The pool, when there are two cores and its thread is polling (a job
+/// handed over now starts at once); `None` otherwise.
+pub(crate) fn awake_pool() -> Option<&'static ThreadPool> {
+    let polling = POLLING.load(Ordering::SeqCst) && recent();
+    if polling && two_cores() { pool() } else { None }
 }
 
 /// Nanoseconds since [`EPOCH`].

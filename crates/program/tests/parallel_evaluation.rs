@@ -1,6 +1,8 @@
 //! Evaluation on two threads (`assembly`, "Evaluation on two threads"):
 //! the assembled values, the reported failure and a whole interior-point
-//! solve are bitwise those of the sequential evaluation.
+//! solve are bitwise those of the sequential evaluation (the solve also
+//! factorizes some inertia-correction trials two at a time when the
+//! second thread is awake).
 
 use mott_program::assembly::{Assembly, EvalFailureKind, EvalStage};
 use mott_program::*;

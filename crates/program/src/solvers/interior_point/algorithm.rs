@@ -13,6 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::kkt::{Kkt, max_abs};
+use super::ldl::Inertia;
 use super::nlp::Nlp;
 use super::{InteriorPointSettings, ResolvedWarmStart};
 use crate::MuStrategy;
@@ -101,6 +102,8 @@ pub(super) struct Output {
     pub failures: FailureLog,
     pub fatal: Option<EvalFailure>,
     pub factorizations: usize,
+    /// Factorizations made beside another, on the second thread.
+    pub paired: usize,
     pub factor_nnz: usize,
 }
 
@@ -179,6 +182,8 @@ pub(super) struct Ipm<'a, 'p> {
     sol: Vec<f64>,
     diag_x: Vec<f64>,
     diag_y: Vec<f64>,
+    /// `D_x` and `D_y` of a spare trial ([`Ipm::paired_trial`]).
+    spare_diagonals: (Vec<f64>, Vec<f64>),
     kkt: Kkt,
     delta_w: f64,
     delta_w_last: f64,
@@ -189,6 +194,12 @@ pub(super) struct Ipm<'a, 'p> {
     /// the next one starts from it, until a full step is accepted or the
     /// barrier parameter changes ([`Ipm::factorize_with_correction`]).
     convexify_next: bool,
+    /// Inertia-correction trials may be factorized two at a time
+    /// ([`Ipm::factorize_with_correction`]): the program allows a second
+    /// thread.
+    paired_trials: bool,
+    /// The last inertia correction needed more than one trial.
+    corrected: bool,
     delta_c: f64,
     mu: f64,
     tau: f64,
@@ -343,11 +354,14 @@ impl<'a, 'p> Ipm<'a, 'p> {
             sol: vec![0.0; nw],
             diag_x: vec![0.0; n],
             diag_y: vec![0.0; m],
+            spare_diagonals: (Vec::new(), Vec::new()),
             kkt,
             delta_w: 0.0,
             delta_w_last: 0.0,
             hess_convexification: Vec::new(),
             convexify_next: false,
+            paired_trials: nlp.asm.parallel,
+            corrected: false,
             delta_c: 0.0,
             mu: set.mu_init,
             tau: TAU_MIN.max(1.0 - set.mu_init),
@@ -954,12 +968,17 @@ impl<'a, 'p> Ipm<'a, 'p> {
 
     /// The effective diagonal of slack `i` (eliminated from the system).
     fn slack_diag(&self, i: usize, resto: bool) -> f64 {
+        self.slack_diag_with(i, resto, self.delta_w)
+    }
+
+    /// [`Ipm::slack_diag`] with the Hessian regularization `delta_w`.
+    fn slack_diag_with(&self, i: usize, resto: bool, delta_w: f64) -> f64 {
         let prox = if resto {
             self.resto_zeta() * self.dr[i] * self.dr[i]
         } else {
             0.0
         };
-        self.sigma[i] + prox + self.delta_w
+        self.sigma[i] + prox + delta_w
     }
 
     fn resto_zeta(&self) -> f64 {
@@ -980,26 +999,37 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// Jacobian are those of the last full assembly (the further trials of
     /// an inertia correction, the retries of an inaccurate solve).
     fn assemble(&mut self, resto: bool, full: bool) {
-        let n = self.n;
-        let zeta = if resto { self.resto_zeta() } else { 0.0 };
-        for i in 0..n {
-            self.diag_x[i] = self.sigma[i] + self.delta_w + zeta * self.dr[i] * self.dr[i];
-        }
-        for k in 0..self.m {
-            let base = if resto { 1.0 } else { 0.0 };
-            self.diag_y[k] = base
-                + self.delta_c
-                + if self.row[k] == Row::Ineq {
-                    1.0 / self.slack_diag(n + k, resto)
-                } else {
-                    0.0
-                };
-        }
+        let (mut dx, mut dy) = (
+            std::mem::take(&mut self.diag_x),
+            std::mem::take(&mut self.diag_y),
+        );
+        self.diagonals(resto, self.delta_w, &mut dx, &mut dy);
+        (self.diag_x, self.diag_y) = (dx, dy);
         if full {
             self.kkt
                 .assemble(Some(&self.hess), &self.jac, &self.diag_x, &self.diag_y);
         } else {
             self.kkt.set_diagonal(&self.diag_x, &self.diag_y);
+        }
+    }
+
+    /// The diagonals `D_x` and `D_y` of the KKT matrix with the Hessian
+    /// regularization `delta_w` (and the current `delta_c`).
+    fn diagonals(&self, resto: bool, delta_w: f64, dx: &mut [f64], dy: &mut [f64]) {
+        let n = self.n;
+        let zeta = if resto { self.resto_zeta() } else { 0.0 };
+        for ((d, &sigma), &dr) in dx.iter_mut().zip(&self.sigma).zip(&self.dr) {
+            *d = sigma + delta_w + zeta * dr * dr;
+        }
+        let base = if resto { 1.0 } else { 0.0 };
+        for (k, d) in dy.iter_mut().enumerate() {
+            *d = base
+                + self.delta_c
+                + if self.row[k] == Row::Ineq {
+                    1.0 / self.slack_diag_with(n + k, resto, delta_w)
+                } else {
+                    0.0
+                };
         }
     }
 
@@ -1028,6 +1058,14 @@ impl<'a, 'p> Ipm<'a, 'p> {
     /// it (one factorization instead of two), until a step of length 1 is
     /// accepted or the barrier parameter changes: then the exact Hessian
     /// is tried first again.
+    ///
+    /// Trials after the first (and the first, when the last correction
+    /// needed more than one) are factorized two at a time when a second
+    /// thread is awake ([`Ipm::paired_trial`]): the trial on the calling
+    /// thread, the one that would follow it on the other. A trial whose
+    /// factorization was made that way is not factorized again. Each
+    /// factorization is bitwise the sequential one, so the sequence of
+    /// trials, and the iterates, do not change.
     fn factorize_with_correction(&mut self, resto: bool) -> Result<(), ()> {
         let mut convexify = !resto && self.set.convexify && self.nlp.asm.convexifiable;
         self.delta_w = if self.delta_w_last > 0.0 && !convexify {
@@ -1042,9 +1080,29 @@ impl<'a, 'p> Ipm<'a, 'p> {
             used = true;
         }
         let mut full = true;
+        // The next trial's factorization, made beside the last one: its
+        // `delta_w`, `delta_c` and inertia.
+        let mut spare: Option<(f64, f64, Inertia)> = None;
+        let mut trials = 0;
         loop {
-            self.assemble(resto, std::mem::take(&mut full));
-            let inertia = self.kkt.factorize();
+            let inertia = match spare.take() {
+                Some((dw, dc, inertia)) if (dw, dc) == (self.delta_w, self.delta_c) && !full => {
+                    self.kkt.adopt_spare();
+                    inertia
+                }
+                _ => {
+                    self.assemble(resto, std::mem::take(&mut full));
+                    let pair = self.paired_trial(resto, trials, convexify);
+                    match pair {
+                        Some((dw, first, second)) => {
+                            spare = Some((dw, self.delta_c, second));
+                            first
+                        }
+                        None => self.kkt.factorize(),
+                    }
+                }
+            };
+            trials += 1;
             let right = self.kkt.inertia_is_right(inertia);
             if right && inertia.replaced == 0 {
                 break;
@@ -1068,10 +1126,43 @@ impl<'a, 'p> Ipm<'a, 'p> {
         if !resto {
             self.convexify_next = used;
         }
+        self.corrected = trials > 1;
         if self.delta_w > 0.0 {
             self.delta_w_last = self.delta_w;
         }
         Ok(())
+    }
+
+    /// Factorizes the assembled trial and, beside it on the second thread,
+    /// the trial that follows it when its inertia is wrong
+    /// ([`Ipm::next_delta_w`], the same `delta_c`): returns that trial's
+    /// `delta_w` and the two inertias. Done for a trial after the first
+    /// one of an iteration, or for the first one when the last correction
+    /// needed more than one; not while a convexification is still to be
+    /// tried (it would come first), and `None` (nothing factorized) when
+    /// the program or the machine has no second thread for it. The
+    /// iterates are the same either way: a spare is used only for the
+    /// trial it was made for.
+    fn paired_trial(
+        &mut self,
+        resto: bool,
+        trials: usize,
+        convexify: bool,
+    ) -> Option<(f64, Inertia, Inertia)> {
+        if !self.paired_trials || convexify || (trials == 0 && !self.corrected) {
+            return None;
+        }
+        let dw = self.next_delta_w();
+        if dw > DW_MAX {
+            return None;
+        }
+        let (mut dx, mut dy) = std::mem::take(&mut self.spare_diagonals);
+        dx.resize(self.n, 0.0);
+        dy.resize(self.m, 0.0);
+        self.diagonals(resto, dw, &mut dx, &mut dy);
+        let pair = self.kkt.factorize_pair(&dx, &dy);
+        self.spare_diagonals = (dx, dy);
+        pair.map(|(first, second)| (dw, first, second))
     }
 
     /// Adds the constraints' convexification to `hess`; false (and `hess`
@@ -1090,8 +1181,9 @@ impl<'a, 'p> Ipm<'a, 'p> {
         ok
     }
 
-    fn increase_delta_w(&mut self) -> Result<(), ()> {
-        self.delta_w = if self.delta_w == 0.0 {
+    /// The `delta_w` of the inertia-correction trial after the current one.
+    fn next_delta_w(&self) -> f64 {
+        if self.delta_w == 0.0 {
             if self.delta_w_last == 0.0 {
                 DW_0
             } else {
@@ -1101,7 +1193,11 @@ impl<'a, 'p> Ipm<'a, 'p> {
             KW_PLUS_BAR * self.delta_w
         } else {
             KW_PLUS * self.delta_w
-        };
+        }
+    }
+
+    fn increase_delta_w(&mut self) -> Result<(), ()> {
+        self.delta_w = self.next_delta_w();
         if self.set.print_level >= 3 {
             say!("    inertia correction: delta_w = {:.2e}", self.delta_w);
         }
@@ -1924,6 +2020,7 @@ impl<'a, 'p> Ipm<'a, 'p> {
             failures: self.nlp.failures,
             fatal: self.nlp.fatal,
             factorizations: self.kkt.factorizations,
+            paired: self.kkt.paired,
             factor_nnz: self.kkt.factor_nnz(),
         }
     }

@@ -35,15 +35,10 @@ pub(crate) struct Kkt {
     ldl: Ldl,
     hess_slot: Vec<usize>,
     jac_slot: Vec<usize>,
-    diag_slot: Vec<usize>,
-    fixed: Vec<bool>,
-    free_row: Vec<bool>,
-    /// Each diagonal slot's value before `diag_x` / `diag_y` were added
-    /// (the Hessian's diagonal; zero on the dual rows).
-    diag_base: Vec<f64>,
-    /// The largest off-diagonal magnitude of the last full assembly.
-    offdiag_norm: f64,
+    diag: Diagonal,
     norm: f64,
+    /// The norm of the spare matrix of the last [`Kkt::factorize_pair`].
+    spare_norm: f64,
     /// Iterative refinement stops at this residual ratio
     /// ([`InteriorPointSettings::residual_ratio_max`]).
     ///
@@ -54,6 +49,9 @@ pub(crate) struct Kkt {
     corr: Vec<f64>,
     /// Numeric factorizations done.
     pub factorizations: usize,
+    /// Of those, the ones made beside another on the second thread
+    /// ([`Kkt::factorize_pair`], [`Kkt::adopt_spare`]).
+    pub paired: usize,
     /// Solves done (refinement steps included).
     pub solves: usize,
 }
@@ -117,17 +115,22 @@ impl Kkt {
             ldl,
             hess_slot,
             jac_slot,
-            diag_slot,
-            fixed: fixed.to_vec(),
-            free_row: free_row.to_vec(),
-            diag_base: vec![0.0; n + m],
-            offdiag_norm: 0.0,
+            diag: Diagonal {
+                n,
+                slot: diag_slot,
+                fixed: fixed.to_vec(),
+                free_row: free_row.to_vec(),
+                base: vec![0.0; n + m],
+                offdiag_norm: 0.0,
+            },
             norm: 1.0,
+            spare_norm: 1.0,
             refine_target,
             scratch: vec![0.0; 2 * (n + m)],
             resid: vec![0.0; n + m],
             corr: vec![0.0; n + m],
             factorizations: 0,
+            paired: 0,
             solves: 0,
         }
     }
@@ -161,10 +164,10 @@ impl Kkt {
                 v[s] += j;
             }
         }
-        for (b, &s) in self.diag_base.iter_mut().zip(&self.diag_slot) {
+        for (b, &s) in self.diag.base.iter_mut().zip(&self.diag.slot) {
             *b = std::mem::take(&mut v[s]);
         }
-        self.offdiag_norm = max_abs(v);
+        self.diag.offdiag_norm = max_abs(v);
         self.set_diagonal(diag_x, diag_y);
     }
 
@@ -174,21 +177,7 @@ impl Kkt {
     /// (each diagonal entry is its Hessian part plus the new term, as
     /// there, and a maximum does not depend on the order of its terms).
     pub(crate) fn set_diagonal(&mut self, diag_x: &[f64], diag_y: &[f64]) {
-        let v = &mut self.ldl.values;
-        let (base_x, base_y) = self.diag_base.split_at(self.n);
-        let (slot_x, slot_y) = self.diag_slot.split_at(self.n);
-        let mut norm = self.offdiag_norm;
-        let primal = base_x.iter().zip(slot_x).zip(&self.fixed).zip(diag_x);
-        for (((&b, &s), &fixed), &dx) in primal {
-            v[s] = b + if fixed { 1.0 } else { dx };
-            norm = norm.max(v[s].abs());
-        }
-        let dual = base_y.iter().zip(slot_y).zip(&self.free_row).zip(diag_y);
-        for (((&b, &s), &free), &dy) in dual {
-            v[s] = b - if free { 1.0 } else { dy };
-            norm = norm.max(v[s].abs());
-        }
-        self.norm = norm.max(1e-300);
+        self.norm = self.diag.write(&mut self.ldl.values, diag_x, diag_y);
     }
 
     /// Factorizes the assembled matrix; the inertia is `(n, m)` when right.
@@ -196,6 +185,40 @@ impl Kkt {
         self.factorizations += 1;
         self.ldl
             .factorize(STATIC_REG, TINY_PIVOT, PIVOT_REPLACEMENT)
+    }
+
+    /// Factorizes the assembled matrix, as [`Kkt::factorize`], and at the
+    /// same time, on the evaluations' second thread, the same matrix with
+    /// the diagonal `diag_x`, `diag_y` (the next trial of an inertia
+    /// correction) into a spare factorization that [`Kkt::adopt_spare`]
+    /// makes current. Returns both inertias; `None`, with nothing
+    /// factorized, when that thread is not awake (a job handed to it
+    /// would start late). The spare is bitwise the factorization that
+    /// [`Kkt::set_diagonal`] and [`Kkt::factorize`] would make.
+    pub(crate) fn factorize_pair(
+        &mut self,
+        diag_x: &[f64],
+        diag_y: &[f64],
+    ) -> Option<(Inertia, Inertia)> {
+        let pool = crate::eval_thread::awake_pool()?;
+        self.factorizations += 1;
+        let diag = &self.diag;
+        let (first, second, norm) =
+            self.ldl
+                .factorize_pair((STATIC_REG, TINY_PIVOT, PIVOT_REPLACEMENT), pool, |v| {
+                    diag.write(v, diag_x, diag_y)
+                });
+        self.spare_norm = norm;
+        Some((first, second))
+    }
+
+    /// Makes the spare factorization of the last [`Kkt::factorize_pair`]
+    /// current (it counts as one more factorization).
+    pub(crate) fn adopt_spare(&mut self) {
+        self.ldl.adopt_spare();
+        std::mem::swap(&mut self.norm, &mut self.spare_norm);
+        self.factorizations += 1;
+        self.paired += 1;
     }
 
     /// True when `inertia` is that of a KKT matrix whose primal block is
@@ -248,6 +271,45 @@ impl Kkt {
         }
         let ratio = max_abs(&self.resid) / (rhs_norm + self.norm * max_abs(sol) + 1e-300);
         if ratio.is_nan() { f64::INFINITY } else { ratio }
+    }
+}
+
+/// Where the diagonal of the KKT matrix is, and what the last full
+/// assembly put there before the diagonal terms.
+struct Diagonal {
+    n: usize,
+    /// The slot of each diagonal entry (primal rows, then dual rows).
+    slot: Vec<usize>,
+    fixed: Vec<bool>,
+    free_row: Vec<bool>,
+    /// Each diagonal slot's value before `diag_x` / `diag_y` were added
+    /// (the Hessian's diagonal; zero on the dual rows).
+    base: Vec<f64>,
+    /// The largest off-diagonal magnitude of the last full assembly.
+    offdiag_norm: f64,
+}
+
+impl Diagonal {
+    /// Writes the diagonal with the terms `diag_x`, `diag_y` into the
+    /// values `v` of the last full assembly and returns the matrix norm:
+    /// bitwise what a full assembly writes (each entry is its Hessian part
+    /// plus the new term, as there, and a maximum does not depend on the
+    /// order of its terms).
+    fn write(&self, v: &mut [f64], diag_x: &[f64], diag_y: &[f64]) -> f64 {
+        let (base_x, base_y) = self.base.split_at(self.n);
+        let (slot_x, slot_y) = self.slot.split_at(self.n);
+        let mut norm = self.offdiag_norm;
+        let primal = base_x.iter().zip(slot_x).zip(&self.fixed).zip(diag_x);
+        for (((&b, &s), &fixed), &dx) in primal {
+            v[s] = b + if fixed { 1.0 } else { dx };
+            norm = norm.max(v[s].abs());
+        }
+        let dual = base_y.iter().zip(slot_y).zip(&self.free_row).zip(diag_y);
+        for (((&b, &s), &free), &dy) in dual {
+            v[s] = b - if free { 1.0 } else { dy };
+            norm = norm.max(v[s].abs());
+        }
+        norm.max(1e-300)
     }
 }
 
@@ -318,6 +380,58 @@ mod tests {
                 "norm for {dx:?}"
             );
         }
+    }
+
+    /// A pair of trials on two threads gives bitwise the factorizations,
+    /// norms and solves of the two trials one after the other.
+    #[test]
+    fn a_pair_of_trials_is_the_two_trials_in_turn() {
+        let Some(pool) = crate::eval_thread::pool() else {
+            return;
+        };
+        let hess = (vec![0, 1, 1, 2, 3, 3], vec![0, 0, 1, 2, 1, 3]);
+        let jac = (vec![0, 0, 1, 1, 1], vec![0, 2, 1, 2, 3]);
+        let (fixed, free) = ([false; 4], [false; 2]);
+        let h = [-2.0, 0.5, 1.0, -0.3, 0.2, 4.0];
+        let j = [1.0, -1.0, 2.0, 0.5, 1.5];
+        let kkt = || {
+            Kkt::new(
+                4,
+                2,
+                (&hess.0, &hess.1),
+                (&jac.0, &jac.1),
+                &fixed,
+                &free,
+                1e-10,
+            )
+        };
+        let dy = [1e-8, 1e-8];
+        let (a, b) = ([1e-4; 4], [3.0; 4]);
+        let mut turns = kkt();
+        turns.assemble(Some(&h), &j, &a, &dy);
+        let first = turns.factorize();
+        turns.set_diagonal(&b, &dy);
+        let second = turns.factorize();
+        let mut paired = kkt();
+        paired.assemble(Some(&h), &j, &a, &dy);
+        crate::eval_thread::handing_over(pool);
+        let Some((p1, p2)) = paired.factorize_pair(&b, &dy) else {
+            // The thread fell asleep before the pair (a very slow machine).
+            return;
+        };
+        assert_eq!((p1, p2), (first, second));
+        assert!(
+            !paired.inertia_is_right(p1),
+            "the first trial has the wrong inertia"
+        );
+        paired.adopt_spare();
+        assert_eq!(paired.norm.to_bits(), turns.norm.to_bits());
+        assert_eq!(paired.factorizations, turns.factorizations);
+        let rhs = [1.0, -2.0, 0.5, 3.0, 0.25, -1.0];
+        let (mut x, mut y) = ([0.0; 6], [0.0; 6]);
+        paired.solve(&rhs, &mut x);
+        turns.solve(&rhs, &mut y);
+        assert_eq!(x, y);
     }
 
     /// The four-lane maximum is bitwise the one-chain fold, NaN, signed

@@ -33,6 +33,9 @@
 //! are bitwise those of the earlier version of this file (which matters:
 //! the interior-point iterates of the scenes react to rounding changes).
 
+use crate::eval_thread::{SetOnDrop, wait_for};
+use std::sync::atomic::AtomicBool;
+
 /// The inertia of a factorized matrix, read from the signs of `D`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub(crate) struct Inertia {
@@ -68,6 +71,30 @@ pub(crate) struct Ldl {
     rows: Vec<RowEntry>,
     d: Vec<f64>,
     work: Vec<f64>,
+    /// A second matrix and factor of the same pattern (empty until
+    /// [`Ldl::factorize_pair`] first needs it).
+    spare: Spare,
+}
+
+/// The numeric arrays of a second factorization: the values of the upper
+/// triangle, `L`, `D` and the work vector, as in [`Ldl`].
+#[derive(Default)]
+struct Spare {
+    values: Vec<f64>,
+    lx: Vec<f64>,
+    d: Vec<f64>,
+    work: Vec<f64>,
+}
+
+/// The fixed index arrays that the numeric factorization reads.
+#[derive(Clone, Copy)]
+struct Pattern<'a> {
+    ap: &'a [usize],
+    ai: &'a [u32],
+    sign: &'a [f64],
+    li: &'a [u32],
+    rs: &'a [usize],
+    rows: &'a [RowEntry],
 }
 
 impl Ldl {
@@ -203,6 +230,7 @@ impl Ldl {
             rows,
             d: vec![0.0; n],
             work: vec![0.0; n],
+            spare: Spare::default(),
         };
         (ldl, slots, diag_slots)
     }
@@ -214,64 +242,85 @@ impl Ldl {
 
     /// Factorizes `values` plus `static_reg` times the expected sign on the
     /// diagonal. Pivots below `tiny` in magnitude are replaced by
-    /// `replacement` times the expected sign.
-    ///
-    /// Row `k` of `L` solves `L_{0..k,0..k} D l = a_k` by a sparse
-    /// triangular solve over the precomputed row pattern: the column of
-    /// `A` is scattered into the dense work vector `y`, then for every
-    /// entry `j` of the row (topological order) the finished part of
-    /// column `j` is subtracted, `l_kj = y_j / d_j`, and `d_k -= l_kj y_j`.
-    /// The records of the row pattern carry the start of column `j`, so
-    /// the inner loop is one contiguous pass over `L`'s column with no
-    /// further lookup; the diagonal, stored last in each column of the
-    /// upper triangle, is read without a test per entry.
+    /// `replacement` times the expected sign ([`Pattern::factorize`]).
     pub(crate) fn factorize(&mut self, static_reg: f64, tiny: f64, replacement: f64) -> Inertia {
-        let Self {
-            ap,
-            ai,
-            values,
-            sign,
-            li,
-            lx,
-            rs,
-            rows,
-            d: dd,
-            work: y,
-            ..
-        } = self;
-        let mut inertia = Inertia::default();
-        for k in 0..self.n {
-            // Column k of the upper triangle: rows increasing, the
-            // diagonal (always in the pattern) last.
-            let (a_start, a_diag) = (ap[k], ap[k + 1] - 1);
-            for (&i, &v) in ai[a_start..a_diag].iter().zip(&values[a_start..a_diag]) {
-                y[i as usize] = v;
-            }
-            let mut d = values[a_diag] + sign[k] * static_reg;
-            for e in &rows[rs[k]..rs[k + 1]] {
-                let (j, start, pos) = (e.col as usize, e.start as usize, e.pos as usize);
-                let yj = y[j];
-                y[j] = 0.0;
-                let (col_rows, col_vals) = (&li[start..pos], &lx[start..pos]);
-                for (&i, &l) in col_rows.iter().zip(col_vals) {
-                    y[i as usize] -= l * yj;
-                }
-                let l = yj / dd[j];
-                d -= l * yj;
-                lx[pos] = l;
-            }
-            if d.is_nan() || d.abs() <= tiny {
-                d = sign[k] * replacement;
-                inertia.replaced += 1;
-            }
-            if d > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.negative += 1;
-            }
-            dd[k] = d;
+        let pattern = Pattern {
+            ap: &self.ap,
+            ai: &self.ai,
+            sign: &self.sign,
+            li: &self.li,
+            rs: &self.rs,
+            rows: &self.rows,
+        };
+        let factor = (&mut self.lx[..], &mut self.d[..], &mut self.work[..]);
+        pattern.factorize(&self.values, factor, (static_reg, tiny, replacement))
+    }
+
+    /// Two factorizations at once, each as [`Ldl::factorize`]: of
+    /// `values` on the calling thread, and on `pool`'s thread of a copy of
+    /// `values` that `rewrite` changes (an inertia-correction trial
+    /// rewrites the diagonal), into the spare arrays that
+    /// [`Ldl::adopt_spare`] makes current. Returns both inertias and what
+    /// `rewrite` returned. Each factorization is bitwise the one
+    /// [`Ldl::factorize`] makes of its matrix.
+    pub(crate) fn factorize_pair<R: Send>(
+        &mut self,
+        (static_reg, tiny, replacement): (f64, f64, f64),
+        pool: &rayon::ThreadPool,
+        rewrite: impl FnOnce(&mut [f64]) -> R + Send,
+    ) -> (Inertia, Inertia, R) {
+        let spare = &mut self.spare;
+        if spare.values.len() != self.values.len() {
+            *spare = Spare {
+                values: vec![0.0; self.values.len()],
+                lx: vec![0.0; self.lx.len()],
+                d: vec![0.0; self.n],
+                work: vec![0.0; self.n],
+            };
         }
-        inertia
+        let pattern = Pattern {
+            ap: &self.ap,
+            ai: &self.ai,
+            sign: &self.sign,
+            li: &self.li,
+            rs: &self.rs,
+            rows: &self.rows,
+        };
+        let values = &self.values[..];
+        let factor = (&mut self.lx[..], &mut self.d[..], &mut self.work[..]);
+        let settings = (static_reg, tiny, replacement);
+        let (mut first, mut second) = (Inertia::default(), None);
+        let done = AtomicBool::new(false);
+        crate::eval_thread::handing_over(pool);
+        pool.in_place_scope(|scope| {
+            scope.spawn(|_| {
+                // Set even if this unwinds (the scope re-raises the panic).
+                let _done = SetOnDrop(&done);
+                spare.values.copy_from_slice(values);
+                let r = rewrite(&mut spare.values);
+                let factor = (&mut spare.lx[..], &mut spare.d[..], &mut spare.work[..]);
+                second = Some((pattern.factorize(&spare.values, factor, settings), r));
+            });
+            first = pattern.factorize(values, factor, settings);
+            // Not asleep in the scope's latch: waking up from it takes as
+            // long as half a factorization here.
+            wait_for(&done);
+        });
+        // The scope returns once the spawned job has run (it re-raises a
+        // panic of it), so `second` is set.
+        let (second, r) = second.unwrap_or_else(|| unreachable!("the scope ran its job"));
+        (first, second, r)
+    }
+
+    /// Makes the spare matrix and factor of the last
+    /// [`Ldl::factorize_pair`] the current ones (the current ones become
+    /// the spare).
+    pub(crate) fn adopt_spare(&mut self) {
+        let spare = &mut self.spare;
+        std::mem::swap(&mut self.values, &mut spare.values);
+        std::mem::swap(&mut self.lx, &mut spare.lx);
+        std::mem::swap(&mut self.d, &mut spare.d);
+        std::mem::swap(&mut self.work, &mut spare.work);
     }
 
     /// Solves with the factorization, in place (`b` in the original order).
@@ -333,6 +382,71 @@ impl Ldl {
         for (k, &old) in self.perm.iter().enumerate() {
             out[old] = yp[k];
         }
+    }
+}
+
+impl Pattern<'_> {
+    /// Factorizes `values` (of this pattern) into `L` (`lx`), `D` (`dd`),
+    /// with the zero work vector `y`: `values` plus `static_reg` times the expected sign on the
+    /// diagonal. Pivots below `tiny` in magnitude are replaced by
+    /// `replacement` times the expected sign.
+    ///
+    /// Row `k` of `L` solves `L_{0..k,0..k} D l = a_k` by a sparse
+    /// triangular solve over the precomputed row pattern: the column of
+    /// `A` is scattered into the dense work vector `y`, then for every
+    /// entry `j` of the row (topological order) the finished part of
+    /// column `j` is subtracted, `l_kj = y_j / d_j`, and `d_k -= l_kj y_j`.
+    /// The records of the row pattern carry the start of column `j`, so
+    /// the inner loop is one contiguous pass over `L`'s column with no
+    /// further lookup; the diagonal, stored last in each column of the
+    /// upper triangle, is read without a test per entry.
+    fn factorize(
+        self,
+        values: &[f64],
+        (lx, dd, y): (&mut [f64], &mut [f64], &mut [f64]),
+        (static_reg, tiny, replacement): (f64, f64, f64),
+    ) -> Inertia {
+        let Self {
+            ap,
+            ai,
+            sign,
+            li,
+            rs,
+            rows,
+        } = self;
+        let mut inertia = Inertia::default();
+        for k in 0..dd.len() {
+            // Column k of the upper triangle: rows increasing, the
+            // diagonal (always in the pattern) last.
+            let (a_start, a_diag) = (ap[k], ap[k + 1] - 1);
+            for (&i, &v) in ai[a_start..a_diag].iter().zip(&values[a_start..a_diag]) {
+                y[i as usize] = v;
+            }
+            let mut d = values[a_diag] + sign[k] * static_reg;
+            for e in &rows[rs[k]..rs[k + 1]] {
+                let (j, start, pos) = (e.col as usize, e.start as usize, e.pos as usize);
+                let yj = y[j];
+                y[j] = 0.0;
+                let (col_rows, col_vals) = (&li[start..pos], &lx[start..pos]);
+                for (&i, &l) in col_rows.iter().zip(col_vals) {
+                    y[i as usize] -= l * yj;
+                }
+                let l = yj / dd[j];
+                d -= l * yj;
+                lx[pos] = l;
+            }
+            if d.is_nan() || d.abs() <= tiny {
+                d = sign[k] * replacement;
+                inertia.replaced += 1;
+            }
+            if d > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.negative += 1;
+            }
+            dd[k] = d;
+        }
+        inertia
     }
 }
 
@@ -731,5 +845,54 @@ mod tests {
         assert_eq!(i1, i2);
         assert_eq!(reused.d, fresh.d);
         assert_eq!(reused.lx, fresh.lx);
+    }
+
+    /// Two factorizations at once: the first is that of the values, the
+    /// second (adopted) that of the rewritten values, bitwise, and solves
+    /// with it; the pair's spare arrays are reused by the next pair.
+    #[test]
+    fn a_pair_factorizes_both_matrices_bitwise() {
+        let Some(pool) = crate::eval_thread::pool() else {
+            return;
+        };
+        let mut rand = rng(0x0bad_cafe_1234_5678);
+        let (np, nd) = (70, 30);
+        let (entries, vals) = random_kkt(&mut rand, np, nd, -0.6);
+        let n = np + nd;
+        let mut paired = load(n, np, &entries, &vals);
+        for shift in [0.3, 1.7] {
+            // The rewrite adds `shift` to the primal diagonal.
+            let diag_slots: Vec<usize> = (0..n)
+                .filter(|&k| paired.perm[k] < np)
+                .map(|k| paired.ap[k + 1] - 1)
+                .collect();
+            let mut shifted = paired.values.clone();
+            for &s in &diag_slots {
+                shifted[s] += shift;
+            }
+            let settings = (1e-10, 1e-13, 1e-8);
+            let (first, second, r) = paired.factorize_pair(settings, pool, |v| {
+                for &s in &diag_slots {
+                    v[s] += shift;
+                }
+                7
+            });
+            assert_eq!(r, 7);
+            let mut alone = load(n, np, &entries, &vals);
+            alone.values.clone_from(&paired.values);
+            assert_eq!(first, alone.factorize(1e-10, 1e-13, 1e-8));
+            assert_eq!((&paired.d, &paired.lx), (&alone.d, &alone.lx));
+            alone.values.clone_from(&shifted);
+            let expected = alone.factorize(1e-10, 1e-13, 1e-8);
+            paired.adopt_spare();
+            assert_eq!(second, expected);
+            assert_eq!(paired.values, shifted);
+            assert_eq!((&paired.d, &paired.lx), (&alone.d, &alone.lx));
+            let mut x: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+            let mut y = x.clone();
+            paired.solve(&mut x);
+            alone.solve(&mut y);
+            assert_eq!(x, y);
+        }
     }
 }

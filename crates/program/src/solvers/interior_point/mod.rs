@@ -508,12 +508,14 @@ impl InteriorPointSolver {
             dual_infeasibility: out.dual_inf,
             exact_hessian: true,
             algorithm: format!(
-                "primal-dual interior point ({} mu), sparse LDL^T: {} factorizations, nnz(L) = {}",
+                "primal-dual interior point ({} mu), sparse LDL^T: {} factorizations \
+                 ({} of them beside another on a second thread), nnz(L) = {}",
                 match settings.mu_strategy {
                     MuStrategy::Monotone => "monotone",
                     MuStrategy::Adaptive => "adaptive",
                 },
                 out.factorizations,
+                out.paired,
                 out.factor_nnz
             ),
             failures: out.failures,
