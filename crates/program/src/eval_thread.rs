@@ -68,9 +68,23 @@ pub(crate) fn two_cores() -> bool {
 /// which thread computed them; a panic of `f` on either thread is the
 /// caller's (rayon re-raises it at the end of the scope).
 pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    map_after(items, f, || ()).1
+}
+
+/// [`map`], the calling thread running `first` before it takes items:
+/// the pool's thread starts on them at once. Without a second thread,
+/// `first` and then the items on the calling thread.
+pub(crate) fn map_after<T: Sync, R: Send, B>(
+    items: &[T],
+    f: impl Fn(&T) -> R + Sync,
+    first: impl FnOnce() -> B,
+) -> (B, Vec<R>) {
     let pool = match pool() {
-        Some(pool) if items.len() >= 2 && two_cores() => pool,
-        _ => return items.iter().map(f).collect(),
+        Some(pool) if !items.is_empty() && two_cores() => pool,
+        _ => {
+            let b = first();
+            return (b, items.iter().map(f).collect());
+        }
     };
     let next = AtomicUsize::new(0);
     // The items one thread took (increasing indices) and their results.
@@ -87,13 +101,15 @@ pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> 
     let (mut mine, mut theirs) = (Vec::new(), Vec::new());
     let done = AtomicBool::new(false);
     handing_over(pool);
-    pool.in_place_scope(|scope| {
+    let b = pool.in_place_scope(|scope| {
         scope.spawn(|_| {
             let _done = SetOnDrop(&done);
             theirs = work();
         });
+        let b = first();
         mine = work();
         wait_for(&done);
+        b
     });
     // Both runs are sorted by index and together hold every item once.
     let mut out = Vec::with_capacity(items.len());
@@ -103,7 +119,7 @@ pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> 
             (Some(a), Some(b)) => a.0 < b.0,
             (Some(_), None) => true,
             (None, Some(_)) => false,
-            (None, None) => return out,
+            (None, None) => return (b, out),
         };
         out.extend(
             if take_mine {
@@ -207,6 +223,19 @@ mod tests {
             })
         });
         assert!(panicked.is_err());
+        // With work first on the calling thread: the other thread takes
+        // items meanwhile, and the order is kept.
+        let items: Vec<usize> = (0..40).collect();
+        let (first, doubled) = map_after(
+            &items,
+            |&i| 2 * i,
+            || (0..200_000u64).fold(0u64, |a, k| a.wrapping_add(k * k)),
+        );
+        assert_eq!(
+            first,
+            (0..200_000u64).fold(0u64, |a, k| a.wrapping_add(k * k))
+        );
+        assert_eq!(doubled, items.iter().map(|&i| 2 * i).collect::<Vec<_>>());
     }
 
     /// A job handed over runs, whether a poller runs or not, and the poller

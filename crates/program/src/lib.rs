@@ -129,3 +129,25 @@ pub fn two_threads_available() -> bool {
 pub fn map_on_two_threads<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     eval_thread::map(items, f)
 }
+
+/// [`map_on_two_threads`] while the calling thread first runs `first`
+/// (work of its own, which need not be `Send`): the second thread starts
+/// on the items at once, and the calling thread takes the items left once
+/// `first` returns. Without a second thread: `first`, then the items.
+///
+/// ```
+/// let items: Vec<u64> = (1..=50).collect();
+/// let mut log = Vec::new();
+/// let (n, cubes) = mott_program::map_on_two_threads_after(&items, |&k| k * k * k, || {
+///     log.push("built");
+///     log.len()
+/// });
+/// assert_eq!((n, cubes[2]), (1, 27));
+/// ```
+pub fn map_on_two_threads_after<T: Sync, R: Send, B>(
+    items: &[T],
+    f: impl Fn(&T) -> R + Sync,
+    first: impl FnOnce() -> B,
+) -> (B, Vec<R>) {
+    eval_thread::map_after(items, f, first)
+}

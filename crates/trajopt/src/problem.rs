@@ -417,17 +417,46 @@ impl TrajectoryProgram {
                 q,
             });
         }
-        // The MOTT unknowns' initial queries, the costly part of the build,
-        // on two threads (each site's own, so the program is the same).
-        let initial: Vec<_> = if method.form().is_some() {
-            two_threads(&sites, parallel_evaluation, |s| ctx.initial_queries(s))
-        } else {
-            sites.iter().map(|_| Ok(Vec::new())).collect()
+        // The sites' constraints, and the MOTT unknowns' initial queries
+        // (the costly part of the build: each site's own, so the program
+        // is the same), which the second thread starts on while this one
+        // adds the constraints, then joins.
+        let add_all = |prog: &mut MathematicalProgram| {
+            let mut added = Vec::with_capacity(sites.len());
+            for plan in &sites {
+                match ctx.add(prog, &q, plan) {
+                    Ok(c) => added.push(c),
+                    Err(e) => return (added, Some(e)),
+                }
+            }
+            (added, None)
         };
+        let ((added, add_error), mut initial) = match method.form() {
+            Some(_) => two_threads_after(
+                &sites,
+                parallel_evaluation,
+                |s| ctx.initial_queries(s),
+                || add_all(&mut prog),
+            ),
+            None => (add_all(&mut prog), Vec::new()),
+        };
+        // The first failure in site order, a site's query before its
+        // constraint (as when each site was queried, then added).
+        let failed_query = initial.iter().position(|r| r.is_err());
+        if let Some(k) = failed_query.filter(|&k| add_error.is_none() || k <= added.len()) {
+            initial.swap_remove(k)?;
+        }
+        if let Some(e) = add_error {
+            return Err(e);
+        }
         let mut knots = Vec::with_capacity(knot_sites);
         let mut between = Vec::with_capacity(sites.len() - knot_sites);
-        for (k, (plan, queries)) in sites.iter().zip(initial).enumerate() {
-            let c = ctx.add(&mut prog, &q, plan, queries?)?;
+        let mut initial = initial.into_iter();
+        for (k, (plan, c)) in sites.iter().zip(added).enumerate() {
+            if let Some(form) = method.form() {
+                let queries = initial.next().transpose()?.unwrap_or_default();
+                initialize_unknowns(&mut prog, &c, form, &plan.margins, &queries)?;
+            }
             if k < knot_sites {
                 knots.push(c);
             } else {
@@ -508,19 +537,17 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// Adds the collision constraint of a site; `queries`: for MOTT, the
-    /// static MOTT query of each of its pairs at its configuration
-    /// ([`Ctx::initial_queries`]).
+    /// Adds the collision constraint of a site (for MOTT, its unknowns'
+    /// initial guess comes after: [`initialize_unknowns`]).
     fn add(
         &self,
         prog: &mut MathematicalProgram,
         q: &MatrixVariables,
         plan: &SitePlan,
-        queries: Vec<MottSolution>,
     ) -> Result<KnotConstraint, TrajoptError> {
         let at = self.site(prog, q, plan.site, &plan.pairs)?;
         match self.method.form() {
-            Some(form) => self.add_mott(prog, at, form, &plan.margins, &queries),
+            Some(form) => self.add_mott(prog, at, form, &plan.margins),
             None => self.add_offset(prog, at, &plan.margins, &plan.q),
         }
     }
@@ -626,7 +653,6 @@ impl Ctx<'_> {
         at: SiteParts,
         form: MottForm,
         margins: &[f64],
-        queries: &[MottSolution],
     ) -> Result<KnotConstraint, TrajoptError> {
         let label = &at.label;
         let nz = form.unknowns();
@@ -675,13 +701,6 @@ impl Ctx<'_> {
             prog.set_description(&rows, format!("phi + slack >= margin at {label}"))?;
             MarginBinding::Rows(rows)
         };
-        // The static MOTT query of every pair as its unknowns' initial guess.
-        for (zp, s) in z.iter().zip(queries) {
-            let v = s.unknowns.to_vector();
-            prog.set_initial_guess(zp, &v.as_slice()[..form.unknowns()])?;
-        }
-        let phi0: Vec<f64> = queries.iter().map(|s| s.phi).collect();
-        initialize_slacks(prog, &at.slacks, &phi0, margins)?;
         Ok(KnotConstraint {
             knot: at.knot,
             pairs: at.pair_idx.to_vec(),
@@ -762,17 +781,20 @@ struct SitePlan {
 }
 
 /// `f` of every item in order, shared with the constraint evaluations'
-/// second thread when `parallel` allows it
-/// ([`mott_program::map_on_two_threads`]: `RAYON_NUM_THREADS=1` says no).
-fn two_threads<T: Sync, R: Send>(
+/// second thread when `parallel` allows it, after `first` on the calling
+/// thread ([`mott_program::map_on_two_threads_after`]: the second thread
+/// starts on the items at once; `RAYON_NUM_THREADS=1` says no).
+fn two_threads_after<T: Sync, R: Send, B>(
     items: &[T],
     parallel: bool,
     f: impl Fn(&T) -> R + Sync,
-) -> Vec<R> {
+    first: impl FnOnce() -> B,
+) -> (B, Vec<R>) {
     if parallel {
-        mott_program::map_on_two_threads(items, f)
+        mott_program::map_on_two_threads_after(items, f, first)
     } else {
-        items.iter().map(f).collect()
+        let b = first();
+        (b, items.iter().map(f).collect())
     }
 }
 
@@ -907,6 +929,24 @@ fn z_bounds(
 
 /// Elastic slacks that make the start feasible: `s = max(0, margin -
 /// offset) + 1e-3`, strictly inside `s >= 0`.
+/// The static MOTT query of every pair of a site's constraint `c` as its
+/// unknowns' initial guess, and the elastic slacks that the queries'
+/// offsets need above `margins`.
+fn initialize_unknowns(
+    prog: &mut MathematicalProgram,
+    c: &KnotConstraint,
+    form: MottForm,
+    margins: &[f64],
+    queries: &[MottSolution],
+) -> Result<(), TrajoptError> {
+    for (zp, s) in c.z.iter().zip(queries) {
+        let v = s.unknowns.to_vector();
+        prog.set_initial_guess(zp, &v.as_slice()[..form.unknowns()])?;
+    }
+    let phi0: Vec<f64> = queries.iter().map(|s| s.phi).collect();
+    initialize_slacks(prog, &c.slacks, &phi0, margins)
+}
+
 fn initialize_slacks(
     prog: &mut MathematicalProgram,
     slacks: &Variables,
