@@ -148,7 +148,7 @@ pub struct SolveArgs {
     /// tolerance stops as acceptable: `N:CHANGE`, after N consecutive
     /// acceptable iterates each changing the objective by at most CHANGE
     /// (relative), or `ipopt` (15 iterates, no objective test). Default:
-    /// `5:1e-5` for `mott` and `mott-bilevel`, `ipopt` for the others
+    /// `3:1e-5` for `mott` and `mott-bilevel`, `ipopt` for the others
     #[arg(long, value_name = "N:CHANGE|ipopt")]
     pub acceptable_stop: Option<AcceptableStop>,
     /// The start of the first solve: `line` (the straight line from start

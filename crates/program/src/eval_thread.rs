@@ -18,6 +18,13 @@
 //! The poller only decides how soon the thread takes a job: a job handed
 //! over while none runs still runs, and the results never depend on which
 //! thread computed them.
+//!
+//! Other work shares the same thread: [`map`] and [`map_after`] (public as
+//! `map_on_two_threads` and `map_on_two_threads_after`: the trajectory
+//! build's initial queries) and the interior-point method's
+//! inertia-correction trials two at a time ([`awake_pool`]). The calling thread waits for the
+//! other's job by spinning ([`wait_for`]), not asleep in the scope's latch:
+//! waking up from it takes 20-40 us on this machine.
 
 use rayon::{ThreadPool, ThreadPoolBuilder, Yield};
 use std::sync::OnceLock;

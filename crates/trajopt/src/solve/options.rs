@@ -426,8 +426,8 @@ pub const MOTT_COLD_MU: f64 = 0.3;
 ///
 /// ```
 /// use mott_trajopt::{AcceptableStop, Method, SolveOptions};
-/// let stop: AcceptableStop = "5:1e-5".parse().unwrap();
-/// assert_eq!(stop, AcceptableStop { iterations: 5, objective_change: 1e-5 });
+/// let stop: AcceptableStop = "3:1e-5".parse().unwrap();
+/// assert_eq!(stop, AcceptableStop { iterations: 3, objective_change: 1e-5 });
 /// assert_eq!("ipopt".parse::<AcceptableStop>().unwrap().iterations, 15);
 /// assert!("5:-1".parse::<AcceptableStop>().is_err());
 /// // The default: the MOTT methods' stop, Ipopt's for the others.
@@ -481,15 +481,16 @@ impl std::str::FromStr for AcceptableStop {
 }
 
 /// The acceptable stop of `mott` and `mott-bilevel` with the
-/// interior-point backend ([`SolveOptions::acceptable_stop`]): 5
+/// interior-point backend ([`SolveOptions::acceptable_stop`]): 3
 /// iterates whose objective changed by at most 1e-5 (relative). Ipopt's
 /// default, 15 iterates and no objective test, left the bookshelf's one
 /// solve 14 iterations at the barrier parameter's floor, the objective
 /// settled to 7 digits, the dual infeasibility falling by a few per cent
-/// an iteration under inertia corrections (docs/trajectory.md, "The
-/// acceptable stop").
+/// an iteration under inertia corrections. 5 iterates until the
+/// nineteenth session; 3 keep every variant of the sweep certified with
+/// 2.4 % fewer iterations (docs/trajectory.md, "The acceptable stop").
 pub const MOTT_ACCEPTABLE_STOP: AcceptableStop = AcceptableStop {
-    iterations: 5,
+    iterations: 3,
     objective_change: 1e-5,
 };
 
