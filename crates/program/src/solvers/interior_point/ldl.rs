@@ -52,23 +52,14 @@ pub(crate) struct Ldl {
     n: usize,
     /// `perm[new] = old`.
     perm: Vec<usize>,
-    /// Upper triangle of `P A P^T` by columns (rows `<=` column).
-    ap: Vec<usize>,
-    ai: Vec<u32>,
-    /// Values of the upper triangle, in the order of `ai`; the caller
+    /// The index arrays of the numeric factorization.
+    sym: Symbolic,
+    /// Values of the upper triangle, in the order of `sym.ai`; the caller
     /// writes them through the slots returned by [`Ldl::new`].
     pub values: Vec<f64>,
-    /// Expected sign of each pivot (permuted order): +1 or -1.
-    sign: Vec<f64>,
-    /// Strictly lower `L` by columns, rows increasing.
+    /// Strictly lower `L` by columns, rows `sym.li` increasing.
     lp: Vec<usize>,
-    li: Vec<u32>,
     lx: Vec<f64>,
-    /// Row `k` of `L`: entries `rs[k]..rs[k+1]` of `rows`, in
-    /// topological order of the elimination tree.
-    rs: Vec<usize>,
-    /// One record per entry of `L`, by rows: see [`RowEntry`].
-    rows: Vec<RowEntry>,
     d: Vec<f64>,
     work: Vec<f64>,
     /// A second matrix and factor of the same pattern (empty until
@@ -87,14 +78,19 @@ struct Spare {
 }
 
 /// The fixed index arrays that the numeric factorization reads.
-#[derive(Clone, Copy)]
-struct Pattern<'a> {
-    ap: &'a [usize],
-    ai: &'a [u32],
-    sign: &'a [f64],
-    li: &'a [u32],
-    rs: &'a [usize],
-    rows: &'a [RowEntry],
+struct Symbolic {
+    /// Upper triangle of `P A P^T` by columns (rows `<=` column).
+    ap: Vec<usize>,
+    ai: Vec<u32>,
+    /// Expected sign of each pivot (permuted order): +1 or -1.
+    sign: Vec<f64>,
+    /// Rows of the strictly lower `L`, by columns (`Ldl::lp`).
+    li: Vec<u32>,
+    /// Row `k` of `L`: entries `rs[k]..rs[k+1]` of `rows`, in
+    /// topological order of the elimination tree.
+    rs: Vec<usize>,
+    /// One record per entry of `L`, by rows: see [`RowEntry`].
+    rows: Vec<RowEntry>,
 }
 
 impl Ldl {
@@ -220,14 +216,16 @@ impl Ldl {
             n,
             perm,
             values: vec![0.0; ai.len()],
-            ap,
-            ai,
-            sign,
+            sym: Symbolic {
+                ap,
+                ai,
+                sign,
+                li,
+                rs,
+                rows,
+            },
             lp,
-            li,
             lx: vec![0.0; nnz],
-            rs,
-            rows,
             d: vec![0.0; n],
             work: vec![0.0; n],
             spare: Spare::default(),
@@ -242,18 +240,11 @@ impl Ldl {
 
     /// Factorizes `values` plus `static_reg` times the expected sign on the
     /// diagonal. Pivots below `tiny` in magnitude are replaced by
-    /// `replacement` times the expected sign ([`Pattern::factorize`]).
+    /// `replacement` times the expected sign ([`Symbolic::factorize`]).
     pub(crate) fn factorize(&mut self, static_reg: f64, tiny: f64, replacement: f64) -> Inertia {
-        let pattern = Pattern {
-            ap: &self.ap,
-            ai: &self.ai,
-            sign: &self.sign,
-            li: &self.li,
-            rs: &self.rs,
-            rows: &self.rows,
-        };
         let factor = (&mut self.lx[..], &mut self.d[..], &mut self.work[..]);
-        pattern.factorize(&self.values, factor, (static_reg, tiny, replacement))
+        self.sym
+            .factorize(&self.values, factor, (static_reg, tiny, replacement))
     }
 
     /// Two factorizations at once, each as [`Ldl::factorize`]: of
@@ -278,14 +269,7 @@ impl Ldl {
                 work: vec![0.0; self.n],
             };
         }
-        let pattern = Pattern {
-            ap: &self.ap,
-            ai: &self.ai,
-            sign: &self.sign,
-            li: &self.li,
-            rs: &self.rs,
-            rows: &self.rows,
-        };
+        let sym = &self.sym;
         let values = &self.values[..];
         let factor = (&mut self.lx[..], &mut self.d[..], &mut self.work[..]);
         let settings = (static_reg, tiny, replacement);
@@ -299,9 +283,9 @@ impl Ldl {
                 spare.values.copy_from_slice(values);
                 let r = rewrite(&mut spare.values);
                 let factor = (&mut spare.lx[..], &mut spare.d[..], &mut spare.work[..]);
-                second = Some((pattern.factorize(&spare.values, factor, settings), r));
+                second = Some((sym.factorize(&spare.values, factor, settings), r));
             });
-            first = pattern.factorize(values, factor, settings);
+            first = sym.factorize(values, factor, settings);
             // Not asleep in the scope's latch: waking up from it takes as
             // long as half a factorization here.
             wait_for(&done);
@@ -332,7 +316,7 @@ impl Ldl {
         // Column j of L: rows li[lp[j]..lp[j + 1]], values likewise.
         let column = |j: usize| {
             let range = self.lp[j]..self.lp[j + 1];
-            self.li[range.clone()].iter().zip(&self.lx[range])
+            self.sym.li[range.clone()].iter().zip(&self.lx[range])
         };
         for j in 0..self.n {
             let tj = t[j];
@@ -370,8 +354,11 @@ impl Ldl {
             let xk = xp[k];
             let mut acc = 0.0;
             // Off-diagonal entries first, the diagonal (stored last) after.
-            let (start, diag) = (self.ap[k], self.ap[k + 1] - 1);
-            for (&i, &v) in self.ai[start..diag].iter().zip(&self.values[start..diag]) {
+            let (start, diag) = (self.sym.ap[k], self.sym.ap[k + 1] - 1);
+            for (&i, &v) in self.sym.ai[start..diag]
+                .iter()
+                .zip(&self.values[start..diag])
+            {
                 let i = i as usize;
                 yp[i] += v * xk;
                 acc += v * xp[i];
@@ -385,7 +372,7 @@ impl Ldl {
     }
 }
 
-impl Pattern<'_> {
+impl Symbolic {
     /// Factorizes `values` (of this pattern) into `L` (`lx`), `D` (`dd`),
     /// with the zero work vector `y`: `values` plus `static_reg` times the expected sign on the
     /// diagonal. Pivots below `tiny` in magnitude are replaced by
@@ -401,7 +388,7 @@ impl Pattern<'_> {
     /// further lookup; the diagonal, stored last in each column of the
     /// upper triangle, is read without a test per entry.
     fn factorize(
-        self,
+        &self,
         values: &[f64],
         (lx, dd, y): (&mut [f64], &mut [f64], &mut [f64]),
         (static_reg, tiny, replacement): (f64, f64, f64),
@@ -651,8 +638,8 @@ mod tests {
     fn permuted_dense(ldl: &Ldl) -> nalgebra::DMatrix<f64> {
         let mut a = nalgebra::DMatrix::<f64>::zeros(ldl.n, ldl.n);
         for k in 0..ldl.n {
-            for p in ldl.ap[k]..ldl.ap[k + 1] {
-                let i = ldl.ai[p] as usize;
+            for p in ldl.sym.ap[k]..ldl.sym.ap[k + 1] {
+                let i = ldl.sym.ai[p] as usize;
                 a[(i, k)] = ldl.values[p];
                 a[(k, i)] = ldl.values[p];
             }
@@ -701,7 +688,7 @@ mod tests {
         let mut l = nalgebra::DMatrix::<f64>::identity(ldl.n, ldl.n);
         for j in 0..ldl.n {
             for p in ldl.lp[j]..ldl.lp[j + 1] {
-                l[(ldl.li[p] as usize, j)] = ldl.lx[p];
+                l[(ldl.sym.li[p] as usize, j)] = ldl.lx[p];
             }
         }
         l
@@ -737,7 +724,7 @@ mod tests {
             let inertia = ldl.factorize(reg, tiny, repl);
 
             let a = permuted_dense(&ldl);
-            let (l_ref, d_ref, replaced) = dense_ldl(&a, &ldl.sign, reg, tiny, repl);
+            let (l_ref, d_ref, replaced) = dense_ldl(&a, &ldl.sym.sign, reg, tiny, repl);
             assert_eq!(inertia, inertia_of(&d_ref, replaced), "trial {trial}");
             let l = sparse_l(&ldl);
             let scale = l_ref.amax().max(1.0);
@@ -756,7 +743,7 @@ mod tests {
                 nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(ldl.d.clone()));
             let mut a_reg = a.clone();
             for k in 0..n {
-                a_reg[(k, k)] += ldl.sign[k] * reg;
+                a_reg[(k, k)] += ldl.sym.sign[k] * reg;
             }
             let rebuilt = &l * dmat * l.transpose();
             assert!(
@@ -810,7 +797,7 @@ mod tests {
         assert_eq!(inertia.replaced, 1, "{inertia:?}");
         assert_eq!((inertia.positive, inertia.negative), (2, 2));
         let a = permuted_dense(&ldl);
-        let (_, d_ref, replaced) = dense_ldl(&a, &ldl.sign, 0.0, tiny, repl);
+        let (_, d_ref, replaced) = dense_ldl(&a, &ldl.sym.sign, 0.0, tiny, repl);
         assert_eq!(replaced, 1);
         // After a replaced pivot the updates are of order 1 / replacement,
         // so the two orders of summation agree to about 1e8 ulps.
@@ -822,7 +809,7 @@ mod tests {
             .iter()
             .position(|&v| v.abs() == repl)
             .expect("a replaced pivot");
-        assert_eq!(ldl.d[k].signum(), ldl.sign[k]);
+        assert_eq!(ldl.d[k].signum(), ldl.sym.sign[k]);
     }
 
     /// Refactorizing with new values (the work vector is reused) gives
@@ -864,7 +851,7 @@ mod tests {
             // The rewrite adds `shift` to the primal diagonal.
             let diag_slots: Vec<usize> = (0..n)
                 .filter(|&k| paired.perm[k] < np)
-                .map(|k| paired.ap[k + 1] - 1)
+                .map(|k| paired.sym.ap[k + 1] - 1)
                 .collect();
             let mut shifted = paired.values.clone();
             for &s in &diag_slots {
