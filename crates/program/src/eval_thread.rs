@@ -86,7 +86,7 @@ pub(crate) fn map_after<T: Sync, R: Send, B>(
     f: impl Fn(&T) -> R + Sync,
     first: impl FnOnce() -> B,
 ) -> (B, Vec<R>) {
-    let pool = match pool() {
+    let pool = match shareable_pool() {
         Some(pool) if !items.is_empty() && two_cores() => pool,
         _ => {
             let b = first();
@@ -163,7 +163,18 @@ impl Drop for SetOnDrop<'_> {
 /// handed over now starts at once); `None` otherwise.
 pub(crate) fn awake_pool() -> Option<&'static ThreadPool> {
     let polling = POLLING.load(Ordering::SeqCst) && recent();
-    if polling && two_cores() { pool() } else { None }
+    if polling && two_cores() {
+        shareable_pool()
+    } else {
+        None
+    }
+}
+
+/// The pool, unless the calling thread is its own thread (work nested in
+/// a job of the pool, such as a solve inside [`map`]): a job it handed to
+/// itself would never start while it waits for it.
+fn shareable_pool() -> Option<&'static ThreadPool> {
+    pool().filter(|p| p.current_thread_index().is_none())
 }
 
 /// Nanoseconds since [`EPOCH`].
@@ -243,6 +254,27 @@ mod tests {
             (0..200_000u64).fold(0u64, |a, k| a.wrapping_add(k * k))
         );
         assert_eq!(doubled, items.iter().map(|&i| 2 * i).collect::<Vec<_>>());
+    }
+
+    /// A map inside a map's item (on either thread, the pool's own one
+    /// included) runs that item's map on its thread alone instead of
+    /// waiting for itself, and the pair factorizations are not offered
+    /// there.
+    #[test]
+    fn nested_maps_finish() {
+        let outer: Vec<usize> = (0..8).collect();
+        let sums = map(&outer, |&i| {
+            if pool().is_some_and(|p| p.current_thread_index().is_some()) {
+                assert!(awake_pool().is_none());
+            }
+            let inner: Vec<usize> = (0..50).map(|k| k + i).collect();
+            map(&inner, |&k| k * 2).iter().sum::<usize>()
+        });
+        let want: Vec<usize> = outer
+            .iter()
+            .map(|&i| (0..50).map(|k| 2 * (k + i)).sum())
+            .collect();
+        assert_eq!(sums, want);
     }
 
     /// A job handed over runs, whether a poller runs or not, and the poller
