@@ -927,8 +927,6 @@ fn z_bounds(
     (lo, hi)
 }
 
-/// Elastic slacks that make the start feasible: `s = max(0, margin -
-/// offset) + 1e-3`, strictly inside `s >= 0`.
 /// The static MOTT query of every pair of a site's constraint `c` as its
 /// unknowns' initial guess, and the elastic slacks that the queries'
 /// offsets need above `margins`.
@@ -947,6 +945,8 @@ fn initialize_unknowns(
     initialize_slacks(prog, &c.slacks, &phi0, margins)
 }
 
+/// Elastic slacks that make the start feasible: `s = max(0, margin -
+/// offset) + 1e-3`, strictly inside `s >= 0`.
 fn initialize_slacks(
     prog: &mut MathematicalProgram,
     slacks: &Variables,
