@@ -249,8 +249,7 @@ fn for_each_slot(
     let started = Instant::now();
     // (on the pool's own thread, a nested solve, a chunk handed over could
     // never start)
-    let pool = crate::eval_thread::pool().filter(|p| p.current_thread_index().is_none());
-    let Some(pool) = pool else {
+    let Some(pool) = crate::eval_thread::shareable_pool() else {
         for (slot, sc) in slots.iter().zip(scratch) {
             each(slot, sc);
         }

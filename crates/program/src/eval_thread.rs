@@ -22,9 +22,9 @@
 //! Other work shares the same thread: [`map`] and [`map_after`] (public as
 //! `map_on_two_threads` and `map_on_two_threads_after`: the trajectory
 //! build's initial queries) and the interior-point method's
-//! inertia-correction trials two at a time ([`awake_pool`]). The calling thread waits for the
-//! other's job by spinning ([`wait_for`]), not asleep in the scope's latch:
-//! waking up from it takes 20-40 us on this machine.
+//! inertia-correction trials two at a time ([`awake_pool`]). The calling
+//! thread waits for the other's job by spinning ([`wait_for`]), not asleep
+//! in the scope's latch: waking up from it takes 20-40 us on this machine.
 
 use rayon::{ThreadPool, ThreadPoolBuilder, Yield};
 use std::sync::OnceLock;
@@ -75,6 +75,9 @@ pub(crate) fn two_cores() -> bool {
 /// which thread computed them; a panic of `f` on either thread is the
 /// caller's (rayon re-raises it at the end of the scope).
 pub(crate) fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    if items.len() < 2 {
+        return items.iter().map(f).collect();
+    }
     map_after(items, f, || ()).1
 }
 
@@ -173,7 +176,7 @@ pub(crate) fn awake_pool() -> Option<&'static ThreadPool> {
 /// The pool, unless the calling thread is its own thread (work nested in
 /// a job of the pool, such as a solve inside [`map`]): a job it handed to
 /// itself would never start while it waits for it.
-fn shareable_pool() -> Option<&'static ThreadPool> {
+pub(crate) fn shareable_pool() -> Option<&'static ThreadPool> {
     pool().filter(|p| p.current_thread_index().is_none())
 }
 

@@ -337,6 +337,26 @@ pub(crate) fn max_abs(v: &[f64]) -> f64 {
 mod tests {
     use super::{Kkt, max_abs};
 
+    /// The KKT matrix of a small test pattern: `fixed.len()` variables,
+    /// `free.len()` rows, the Hessian and Jacobian patterns `(rows, cols)`.
+    fn small(
+        hess: &(Vec<usize>, Vec<usize>),
+        jac: &(Vec<usize>, Vec<usize>),
+        fixed: &[bool],
+        free: &[bool],
+    ) -> Kkt {
+        let (n, m) = (fixed.len(), free.len());
+        Kkt::new(
+            n,
+            m,
+            (&hess.0, &hess.1),
+            (&jac.0, &jac.1),
+            fixed,
+            free,
+            1e-10,
+        )
+    }
+
     /// Rewriting only the diagonal gives bitwise the values and the norm
     /// of a full assembly with the new diagonal: a Hessian with a
     /// duplicated diagonal entry and an off-diagonal one, a fixed
@@ -350,17 +370,7 @@ mod tests {
         let (fixed, free) = ([false, true, false], [false, true]);
         let h = [0.1, 0.2 + 1e-17, -3.0, 0.7, 5.0];
         let j = [1.5, -2.5, 4.0, 0.3];
-        let kkt = || {
-            Kkt::new(
-                3,
-                2,
-                (&hess.0, &hess.1),
-                (&jac.0, &jac.1),
-                &fixed,
-                &free,
-                1e-10,
-            )
-        };
+        let kkt = || small(&hess, &jac, &fixed, &free);
         let diags = [
             ([1e-3, 2.0, 0.3], [1e-8, 0.0]),
             ([7.0, 0.0, 1e3], [0.5, 2.0]),
@@ -394,17 +404,7 @@ mod tests {
         let (fixed, free) = ([false; 4], [false; 2]);
         let h = [-2.0, 0.5, 1.0, -0.3, 0.2, 4.0];
         let j = [1.0, -1.0, 2.0, 0.5, 1.5];
-        let kkt = || {
-            Kkt::new(
-                4,
-                2,
-                (&hess.0, &hess.1),
-                (&jac.0, &jac.1),
-                &fixed,
-                &free,
-                1e-10,
-            )
-        };
+        let kkt = || small(&hess, &jac, &fixed, &free);
         let dy = [1e-8, 1e-8];
         let (a, b) = ([1e-4; 4], [3.0; 4]);
         let mut turns = kkt();
